@@ -1,0 +1,26 @@
+# The two commands: `make check` runs the main job, `make test` runs the tests.
+# Each sets up what it needs first (scripts/bootstrap.sh).
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: check update test lint bench
+
+check:
+	@bash scripts/bootstrap.sh runtime
+	$(BIN)/harness check
+
+update:
+	@bash scripts/bootstrap.sh runtime
+	$(BIN)/harness update
+
+test:
+	@bash scripts/bootstrap.sh dev
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+	$(BIN)/python -m pytest
+
+bench:
+	@bash scripts/bootstrap.sh dev
+	$(BIN)/python benchmarks/bench_quaternion.py
+	$(BIN)/python benchmarks/bench_check.py

@@ -1,0 +1,16 @@
+"""Offscreen rendering regression harness for rotations.
+
+The package is a set of small modules, each imported on its own:
+
+* :mod:`harness.quaternion` and :mod:`harness.matrices`: two independent ways
+  to rotate, which every scene renders side by side;
+* :mod:`harness.scene`, :mod:`harness.render`, :mod:`harness.compare`,
+  :mod:`harness.golden` and :mod:`harness.runner`: scenes, headless rendering,
+  image comparison, the golden store and the check/update job;
+* :mod:`harness.cli`: the ``harness`` command.
+
+Importing ``harness`` itself imports none of them (so it never starts OpenGL
+and never imports pytest).
+"""
+
+__version__ = "0.1.0"

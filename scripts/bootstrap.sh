@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Set up everything `make check` and `make test` need, idempotently:
+#   1. the OSMesa system library (Debian's libosmesa6), installed with apt when root;
+#   2. a virtual environment in .venv with the pinned rendering stack;
+#   3. with "dev", the pinned test and lint tools.
+# Usage: scripts/bootstrap.sh runtime|dev
+set -euo pipefail
+cd "$(dirname "$0")/.."
+profile=${1:-runtime}
+venv=.venv
+python=${PYTHON:-python3}
+
+if ! ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so'; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "bootstrap: installing libosmesa6 (OSMesa, the headless renderer) with apt-get" >&2
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libosmesa6 >/dev/null
+  else
+    echo "bootstrap: OSMesa is missing. Install it, then run this again:" >&2
+    echo "    sudo apt-get install libosmesa6" >&2
+    exit 2
+  fi
+fi
+
+files=(requirements/render-stack.txt requirements/pyrender.txt pyproject.toml)
+[ "$profile" = dev ] && files+=(requirements/dev.txt)
+stamp="$venv/.bootstrap-$profile-$(cat "${files[@]}" | sha256sum | cut -c1-16)"
+[ -e "$stamp" ] && exit 0
+
+[ -x "$venv/bin/python" ] || "$python" -m venv "$venv"
+pip=("$venv/bin/python" -m pip install --quiet --disable-pip-version-check)
+"${pip[@]}" -r requirements/render-stack.txt
+# pyrender's own pin of PyOpenGL==3.1.0 is what --no-deps leaves out.
+"${pip[@]}" --no-deps -r requirements/pyrender.txt
+[ "$profile" = dev ] && "${pip[@]}" -r requirements/dev.txt
+"${pip[@]}" --no-deps -e .
+rm -f "$venv"/.bootstrap-"$profile"-*
+touch "$stamp"
