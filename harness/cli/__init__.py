@@ -1,0 +1,77 @@
+"""The ``harness`` command: a thin layer over the library.
+
+Each subcommand is a small module with ``add_arguments(parser)`` and
+``run(args) -> int``.  Exit status: 0 everything passed, 1 a frame or check
+failed, is missing or errored, 2 the command could not run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from harness import __version__
+from harness.cli import check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
+from harness.errors import HarnessError
+
+EXIT_OK, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
+
+COMMANDS = {
+    "list": list_cmd,
+    "check": check_cmd,
+    "update": update_cmd,
+    "render": render_cmd,
+    "diff": diff_cmd,
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_UNUSABLE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="harness", description="Offscreen rendering regression harness.")
+    parser.add_argument("--version", action="version", version=f"harness {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name, module in COMMANDS.items():
+        doc = (module.__doc__ or "").strip()
+        sub = commands.add_parser(name, help=doc.splitlines()[0], description=doc)
+        module.add_arguments(sub)
+        sub.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    try:
+        status: int = args.handler(args)
+        return status
+    except HarnessError as exc:
+        print(f"harness {args.command}: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    except KeyboardInterrupt:
+        print(f"harness {args.command}: interrupted; goldens are unchanged", file=sys.stderr)
+        return EXIT_UNUSABLE
+    except Exception as exc:
+        if args.debug:
+            raise
+        print(
+            f"harness {args.command}: internal error: {type(exc).__name__}: {exc} "
+            "(run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_UNUSABLE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""Render every scene and compare each frame with its golden and across representations."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness.cli._common import add_suite_arguments, load_selected, print_report
+from harness.evidence import EvidenceFolder
+from harness.golden import GoldenStore
+from harness.results import write_results
+from harness.runner import run_check
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "scenes_selected", nargs="*", metavar="SCENE", help="scenes to check (default: all)"
+    )
+    add_suite_arguments(parser)
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("harness-out"),
+        metavar="DIR",
+        help="evidence and results.json (default: harness-out; emptied on every run)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    suite = load_selected(args.scenes, args.scenes_selected)
+    evidence = EvidenceFolder(args.out, golden_root=args.golden)
+    evidence.reset()
+    result = run_check(
+        suite, args.scenes_selected, GoldenStore(args.golden), args.backend, evidence
+    )
+    results_path = args.out / "results.json"
+    write_results(result, results_path)
+    print_report(result)
+    counts = result.counts()
+    frames, checks = counts["frames"], counts["checks"]
+    print(
+        f"check: {sum(frames.values())} frames: {frames['pass']} passed, {frames['fail']} failed, "
+        f"{frames['missing']} missing, {frames['error']} errors; "
+        f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
+        f"{checks['error']} errors, {checks['measured']} measured; "
+        f"{counts['scenes']['error']} scene errors"
+    )
+    print(f"results: {results_path}")
+    return result.exit_code

@@ -1,0 +1,34 @@
+"""List the scenes, their frames and representations, and scripts that fail to load."""
+
+from __future__ import annotations
+
+import argparse
+
+from harness.cli._common import add_suite_arguments, load_selected
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_suite_arguments(parser)
+    parser.add_argument("--frames", action="store_true", help="also list every frame")
+
+
+def run(args: argparse.Namespace) -> int:
+    suite = load_selected(args.scenes, [])
+    for loaded in suite.scenes:
+        scene = loaded.scene
+        representations = sorted({r for f in scene.frames for r in f.representations})
+        width, height = scene.size
+        print(
+            f"{scene.name:<14} {len(scene.frames):>3} frames  "
+            f"{len(scene.resolved_checks):>3} checks  "
+            f"{width}x{height}  {loaded.script}  [{', '.join(representations)}]"
+        )
+        if args.frames:
+            for frame in scene.frames:
+                print(
+                    f"    {frame.name:<24} {type(frame).__name__}: "
+                    f"{', '.join(frame.representations)}"
+                )
+    for failure in suite.failures:
+        print(f"{failure.name:<14} ERROR  {failure.message}")
+    return 1 if suite.failures else 0

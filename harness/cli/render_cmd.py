@@ -1,0 +1,50 @@
+"""Render one scene's frames to PNG files, without comparing anything."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness.cli._common import add_backend_argument, find_scene, load_selected
+from harness.errors import UsageError
+from harness.images import write_png
+from harness.runner import render_frames
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scene", metavar="SCENE")
+    parser.add_argument(
+        "--out", type=Path, required=True, metavar="DIR", help="folder for the PNG files"
+    )
+    parser.add_argument("--scenes", type=Path, default=Path("scenes"), metavar="DIR")
+    parser.add_argument(
+        "--all-representations",
+        action="store_true",
+        help="also write <frame>.<representation>.png for every representation",
+    )
+    add_backend_argument(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    loaded = find_scene(load_selected(args.scenes, [args.scene]), args.scene)
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"--out {args.out}: exists and is not a folder")
+    args.out.mkdir(parents=True, exist_ok=True)
+    errors = written = 0
+    for rendered in render_frames(loaded.scene, args.backend):
+        if rendered.error:
+            print(f"ERROR   {rendered.error}")
+            errors += 1
+            continue
+        primary = rendered.frame.representations[0]
+        for representation, image in rendered.images.items():
+            if representation == primary:
+                path = args.out / f"{rendered.frame.name}.png"
+            elif args.all_representations:
+                path = args.out / f"{rendered.frame.name}.{representation}.png"
+            else:
+                continue
+            write_png(path, image.color)
+            written += 1
+    print(f"render: {written} images written to {args.out}; {errors} frames failed")
+    return 1 if errors else 0

@@ -1,0 +1,158 @@
+"""Compare two rendered frames: every metric, and one verdict.
+
+The verdict rule (measured, see the README): a frame passes when
+
+* at most ``max_differing_pixels`` pixels *differ*: some colour channel is off
+  by more than ``color_threshold`` levels, or geometry covers the pixel in one
+  image and not in the other; and
+* where both images have geometry, the depth never differs by more than
+  ``max_depth_error`` scene units.
+
+Colour alone is not enough: a 0.1° error moves only a few edge pixels, and
+its RMS is below pytest-mpl's default tolerance.  Depth sees it on every
+slanted face.  SSIM, PSNR and RMS are reported as evidence for people; they
+do not decide.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from harness.image import RenderedImage
+
+__all__ = ["Comparison", "Metrics", "Tolerance", "compare", "diff_image"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Tolerance:
+    """How far an image may be from its reference and still pass."""
+
+    color_threshold: int = 8
+    max_differing_pixels: int = 0
+    max_depth_error: float = 1e-4
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.color_threshold <= 255:
+            raise ValueError(f"color_threshold: expected 0-255, got {self.color_threshold!r}")
+        if self.max_differing_pixels < 0:
+            raise ValueError(
+                f"max_differing_pixels: expected >= 0, got {self.max_differing_pixels!r}"
+            )
+        if not self.max_depth_error >= 0:
+            raise ValueError(f"max_depth_error: expected >= 0, got {self.max_depth_error!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Metrics:
+    """Everything measured between two frames of the same size."""
+
+    differing_pixels: int
+    differing_fraction: float
+    coverage_mismatch: int
+    max_color_error: int
+    rms: float
+    psnr: float
+    ssim: float
+    max_depth_error: float
+
+    def to_dict(self) -> dict[str, Any]:
+        values = asdict(self)
+        values["psnr"] = None if math.isinf(self.psnr) else self.psnr  # JSON has no inf
+        return values
+
+    def summary(self) -> str:
+        psnr = "inf" if math.isinf(self.psnr) else f"{self.psnr:.1f}"
+        return (
+            f"differing={self.differing_pixels}px ({self.differing_fraction:.3%}) "
+            f"max_color={self.max_color_error} depth={self.max_depth_error:.2e} "
+            f"rms={self.rms:.3f} psnr={psnr} ssim={self.ssim:.5f}"
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Comparison:
+    """The verdict, the metrics it was based on, and the tolerance that judged them."""
+
+    passed: bool
+    metrics: Metrics
+    tolerance: Tolerance
+    reasons: tuple[str, ...]
+
+
+def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance) -> Comparison:
+    """Measure ``actual`` against ``expected`` and judge it with ``tolerance``."""
+    if actual.depth.shape != expected.depth.shape:
+        raise ValueError(f"image sizes differ: {actual.size} against {expected.size}")
+    metrics = measure(actual, expected, tolerance.color_threshold)
+    reasons = []
+    if metrics.differing_pixels > tolerance.max_differing_pixels:
+        reasons.append(
+            f"{metrics.differing_pixels} pixels differ (> {tolerance.max_differing_pixels})"
+        )
+    if metrics.max_depth_error > tolerance.max_depth_error:
+        reasons.append(
+            f"depth differs by {metrics.max_depth_error:.2e} (> {tolerance.max_depth_error:g})"
+        )
+    return Comparison(
+        passed=not reasons, metrics=metrics, tolerance=tolerance, reasons=tuple(reasons)
+    )
+
+
+def measure(actual: RenderedImage, expected: RenderedImage, color_threshold: int) -> Metrics:
+    """All metrics; SSIM and PSNR come from scikit-image."""
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+
+    a, b = actual.color.astype(np.int16), expected.color.astype(np.int16)
+    color_error = np.abs(a - b).max(axis=-1)
+    covered_a, covered_b = actual.depth > 0, expected.depth > 0
+    coverage = covered_a != covered_b
+    differing = (color_error > color_threshold) | coverage
+    both = covered_a & covered_b
+    depth_error = float(np.abs(actual.depth - expected.depth)[both].max(initial=0.0))
+    identical = bool(np.array_equal(actual.color, expected.color))
+    psnr, ssim = math.inf, 1.0
+    if not identical:
+        psnr = float(peak_signal_noise_ratio(expected.color, actual.color, data_range=255))  # type: ignore[no-untyped-call]
+        ssim = float(
+            structural_similarity(  # type: ignore[no-untyped-call]
+                expected.color, actual.color, channel_axis=-1, data_range=255
+            )
+        )
+    return Metrics(
+        differing_pixels=int(differing.sum()),
+        differing_fraction=float(differing.mean()),
+        coverage_mismatch=int(coverage.sum()),
+        max_color_error=int(color_error.max()),
+        rms=float(np.sqrt(np.mean((a - b).astype(np.float64) ** 2))),
+        psnr=psnr,
+        ssim=ssim,
+        max_depth_error=depth_error,
+    )
+
+
+def diff_image(
+    actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
+) -> NDArray[np.uint8]:
+    """A picture of where two frames differ, ``(H, W, 3) uint8``.
+
+    The expected frame is shown dimmed and grey; pixels that differ in
+    colour or coverage are magenta, and pixels whose depth alone is out of
+    tolerance are cyan.
+    """
+    grey = expected.color.astype(np.float32).mean(axis=-1) * 0.35
+    picture = np.repeat(grey[..., None], 3, axis=-1).astype(np.uint8)
+    color_error = np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16)).max(-1)
+    coverage = (actual.depth > 0) != (expected.depth > 0)
+    both = (actual.depth > 0) & (expected.depth > 0)
+    depth_only = both & (np.abs(actual.depth - expected.depth) > tolerance.max_depth_error)
+    picture[depth_only] = (0, 255, 255)
+    picture[(color_error > tolerance.color_threshold) | coverage] = (255, 0, 255)
+    return picture

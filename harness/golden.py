@@ -1,0 +1,277 @@
+"""The golden store: ``golden/<scene>/<frame>.png`` (+ ``.depth.exr``) and a manifest per scene.
+
+* :meth:`GoldenStore.paths` is the one place that decides where a golden
+  lives; it refuses names that could leave ``golden/``.
+* ``manifest.json`` records, per frame, the SHA-256 of the pixels (colour and
+  depth) and of the two files, the frame's inputs, and for the scene the
+  tolerance and the provenance of the renderer that made them.
+* The fast path: when a render's pixel hashes and the golden files' hashes
+  both match the manifest, the frame passes without decoding anything.
+* Goldens change only through :class:`SceneUpdate`: new files are written
+  beside the old ones under temporary names, and renamed over them only when
+  the whole scene rendered and agreed.  The manifest is replaced last.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from harness.compare import Tolerance
+from harness.errors import GoldenError, ImageFileError, SceneError
+from harness.image import RenderedImage
+from harness.images import read_exr, read_png, write_exr, write_png
+from harness.names import check_name
+from harness.provenance import Provenance
+from harness.results import UpdateCounts
+
+MANIFEST = "manifest.json"
+MANIFEST_SCHEMA = 1
+COLOR_SUFFIX = ".png"
+DEPTH_SUFFIX = ".depth.exr"
+
+
+@dataclass(frozen=True)
+class GoldenPaths:
+    color: Path
+    depth: Path
+
+
+@dataclass(frozen=True, kw_only=True)
+class ManifestEntry:
+    color_sha256: str
+    depth_sha256: str
+    png_sha256: str
+    exr_sha256: str
+    inputs: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Manifest:
+    scene: str
+    tolerance: dict[str, Any]
+    provenance: dict[str, Any]
+    frames: dict[str, ManifestEntry]
+
+    def to_json(self) -> str:
+        document = {
+            "schema": MANIFEST_SCHEMA,
+            "scene": self.scene,
+            "tolerance": self.tolerance,
+            "provenance": self.provenance,
+            "frames": {name: asdict(entry) for name, entry in sorted(self.frames.items())},
+        }
+        return json.dumps(document, indent=2, sort_keys=False) + "\n"
+
+
+class GoldenStore:
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def scene_dir(self, scene: str) -> Path:
+        try:
+            check_name("scene", scene)
+        except SceneError as exc:
+            raise GoldenError(str(exc)) from None
+        return self.root / scene
+
+    def paths(self, scene: str, frame: str) -> GoldenPaths:
+        """Where the golden of ``scene``/``frame`` lives."""
+        folder = self.scene_dir(scene)
+        try:
+            check_name("frame", frame)
+        except SceneError as exc:
+            raise GoldenError(str(exc)) from None
+        return GoldenPaths(folder / f"{frame}{COLOR_SUFFIX}", folder / f"{frame}{DEPTH_SUFFIX}")
+
+    def manifest(self, scene: str) -> Manifest | None:
+        """The scene's manifest, ``None`` if it has none; a corrupt one raises naming the file."""
+        path = self.scene_dir(scene) / MANIFEST
+        if not path.exists():
+            return None
+        try:
+            document = json.loads(path.read_text(encoding="utf-8"))
+            if document.get("schema") != MANIFEST_SCHEMA:
+                raise ValueError(f"schema {document.get('schema')!r}, expected {MANIFEST_SCHEMA}")
+            return Manifest(
+                scene=document["scene"],
+                tolerance=document["tolerance"],
+                provenance=document["provenance"],
+                frames={k: ManifestEntry(**v) for k, v in document["frames"].items()},
+            )
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise GoldenError(
+                f"{path}: corrupt manifest ({exc}); run `harness update {scene}`"
+            ) from None
+
+    def fast_match(
+        self, manifest: Manifest | None, scene: str, frame: str, image: RenderedImage
+    ) -> bool:
+        """True when the pixels and both golden files are exactly what the manifest records."""
+        entry = manifest.frames.get(frame) if manifest else None
+        if entry is None:
+            return False
+        if (entry.color_sha256, entry.depth_sha256) != (image.color_sha256, image.depth_sha256):
+            return False
+        paths = self.paths(scene, frame)
+        return (
+            _file_sha256(paths.color) == entry.png_sha256
+            and _file_sha256(paths.depth) == entry.exr_sha256
+        )
+
+    def load(self, scene: str, frame: str, size: tuple[int, int]) -> RenderedImage:
+        """Decode a golden frame; any problem is a :class:`GoldenError` that names the file."""
+        paths = self.paths(scene, frame)
+        try:
+            color, _ = read_png(paths.color)
+            depth = read_exr(paths.depth)
+        except ImageFileError as exc:
+            raise GoldenError(str(exc)) from None
+        width, height = size
+        for path, shape in ((paths.color, color.shape[:2]), (paths.depth, depth.shape)):
+            if shape != (height, width):
+                raise GoldenError(
+                    f"{path}: golden is {shape[1]}x{shape[0]}, the scene renders {width}x{height}"
+                )
+        return RenderedImage(color=color, depth=depth)
+
+    def exists(self, scene: str, frame: str) -> bool:
+        return self.paths(scene, frame).color.exists()
+
+
+class SceneUpdate:
+    """Stages one scene's goldens, then swaps them in all together (or not at all)."""
+
+    def __init__(
+        self, store: GoldenStore, scene: str, tolerance: Tolerance, provenance: Provenance
+    ) -> None:
+        self.store, self.scene = store, scene
+        self.folder = store.scene_dir(scene)
+        self.tolerance, self.provenance = tolerance, provenance
+        try:
+            self.old = store.manifest(scene)
+        except GoldenError:
+            self.old = None  # every frame is rewritten, and the manifest with them
+        self.entries: dict[str, ManifestEntry] = {}
+        self.staged: list[tuple[Path, Path]] = []
+        self.counts = UpdateCounts()
+
+    def add(self, frame: str, image: RenderedImage, inputs: dict[str, Any]) -> str:
+        """Stage ``frame``; returns ``"added"``, ``"changed"`` or ``"unchanged"``."""
+        paths = self.store.paths(self.scene, frame)
+        old = self.old.frames.get(frame) if self.old else None
+        if old is not None and self.store.fast_match(self.old, self.scene, frame, image):
+            self.entries[frame] = old
+            self.counts += UpdateCounts(unchanged=1)
+            return "unchanged"
+        self.folder.mkdir(parents=True, exist_ok=True)
+        staged_color, staged_depth = _staged(paths.color), _staged(paths.depth)
+        metadata = {
+            "scene": self.scene,
+            "frame": frame,
+            "inputs": json.dumps(inputs, sort_keys=True),
+            "provenance": json.dumps(self.provenance.to_dict(), sort_keys=True),
+        }
+        self.staged += [(staged_color, paths.color), (staged_depth, paths.depth)]
+        write_png(staged_color, image.color, metadata)
+        write_exr(staged_depth, image.depth)
+        self.entries[frame] = ManifestEntry(
+            color_sha256=image.color_sha256,
+            depth_sha256=image.depth_sha256,
+            png_sha256=_written_sha256(staged_color),
+            exr_sha256=_written_sha256(staged_depth),
+            inputs=inputs,
+        )
+        existed = paths.color.exists()
+        self.counts += UpdateCounts(changed=1) if existed else UpdateCounts(added=1)
+        return "changed" if existed else "added"
+
+    def commit(self) -> UpdateCounts:
+        """Rename the staged files into place, delete goldens of frames that are gone, and
+        write the manifest last."""
+        for staged, final in self.staged:
+            os.replace(staged, final)
+        self.staged = []
+        removed = self._remove_stale()
+        manifest = Manifest(
+            scene=self.scene,
+            tolerance=self.tolerance.to_dict(),
+            provenance=self.provenance.to_dict()
+            if self._changed() or self.old is None
+            else self.old.provenance,
+            frames=self.entries,
+        )
+        _atomic_write(self.folder / MANIFEST, manifest.to_json())
+        self.counts += UpdateCounts(removed=removed)
+        return self.counts
+
+    def discard(self) -> None:
+        """Remove whatever was staged; the goldens stay as they were."""
+        for staged, _ in self.staged:
+            staged.unlink(missing_ok=True)
+        self.staged = []
+
+    def _changed(self) -> bool:
+        return self.counts.added + self.counts.changed > 0
+
+    def _remove_stale(self) -> int:
+        names: set[str] = set()
+        for path in self.folder.iterdir():
+            for suffix in (DEPTH_SUFFIX, COLOR_SUFFIX):
+                if path.name.endswith(suffix) and not path.name.startswith("."):
+                    frame = path.name[: -len(suffix)]
+                    if frame not in self.entries:
+                        path.unlink()
+                        names.add(frame)
+                    break
+        return len(names)
+
+
+def remove_scene(store: GoldenStore, scene: str) -> int:
+    """Delete a whole scene's goldens (its script is gone); returns the frames removed."""
+    folder = store.scene_dir(scene)
+    frames = {p.name[: -len(COLOR_SUFFIX)] for p in folder.glob(f"*{COLOR_SUFFIX}")}
+    for path in folder.iterdir():
+        if path.is_file():
+            path.unlink()
+    folder.rmdir()
+    return len(frames)
+
+
+def golden_scenes(store: GoldenStore) -> list[str]:
+    """Scene folders under the golden root that hold a manifest."""
+    if not store.root.is_dir():
+        return []
+    return sorted(p.parent.name for p in store.root.glob(f"*/{MANIFEST}"))
+
+
+def _file_sha256(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _written_sha256(path: Path) -> str:
+    digest = _file_sha256(path)
+    if digest is None:
+        raise GoldenError(f"{path}: was just written but cannot be read back")
+    return digest
+
+
+def _staged(path: Path) -> Path:
+    """The hidden name a file is written under before it is renamed to ``path``.
+
+    It keeps the extension, which is how OpenImageIO picks the format.
+    """
+    return path.with_name(f".staged-{path.name}")
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    temporary = _staged(path)
+    temporary.write_text(text, encoding="utf-8")
+    os.replace(temporary, path)

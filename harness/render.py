@@ -1,0 +1,70 @@
+"""Headless rendering through pyrender: one renderer per process and size, reused.
+
+:func:`renderer` hands out the process's renderer for a size and backend.  A
+renderer is never deleted while the process runs: EGL's ``delete()``
+terminates the display that every EGL renderer in the process shares.  Work
+spread over processes must *spawn* them: a fork()ed child of a process that
+has made an llvmpipe context hangs.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+
+from harness._arrays import FloatArray
+from harness.backend import select_backend
+from harness.errors import RendererUnavailable
+from harness.image import RenderedImage
+from harness.provenance import Provenance, collect_provenance
+from harness.stage import Stage
+
+
+class Renderer:
+    """Renders the :class:`~harness.stage.Stage` at one size with one backend."""
+
+    def __init__(self, width: int, height: int, backend: str) -> None:
+        select_backend(backend)
+        try:
+            import pyrender
+
+            self._offscreen: Any = pyrender.OffscreenRenderer(width, height)
+        except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
+            raise RendererUnavailable(_explain(backend, exc)) from None
+        self.width, self.height, self.backend = width, height, backend
+        self.stage = Stage()
+        self._provenance: Provenance | None = None
+
+    def render(self, cube_pose: FloatArray, pivot: tuple[float, float, float]) -> RenderedImage:
+        """Colour ``(H, W, 3) uint8`` and depth ``(H, W) float32`` of the cube at ``cube_pose``."""
+        self.stage.place(cube_pose, pivot)
+        color, depth = self._offscreen.render(self.stage.scene)
+        return RenderedImage(
+            color=np.ascontiguousarray(color[..., :3], dtype=np.uint8),
+            depth=np.ascontiguousarray(depth, dtype=np.float32),
+        )
+
+    @property
+    def provenance(self) -> Provenance:
+        """Where these pixels came from; read from the live GL context once."""
+        if self._provenance is None:
+            self._offscreen._platform.make_current()
+            self._provenance = collect_provenance(self.backend)
+        return self._provenance
+
+
+@functools.cache
+def renderer(width: int, height: int, backend: str) -> Renderer:
+    """The process's renderer for ``width × height`` on ``backend``."""
+    return Renderer(width, height, backend)
+
+
+def _explain(backend: str, exc: Exception) -> str:
+    hint = {
+        "osmesa": "OSMesa comes from Debian's libosmesa6 (apt-get install libosmesa6), "
+        "and needs PyOpenGL 3.1.5 or later",
+        "egl": "EGL comes from Debian's libegl1 and libegl-mesa0, or a GPU driver",
+    }[backend]
+    return f"cannot start the {backend} renderer: {type(exc).__name__}: {exc}. {hint}"
