@@ -156,6 +156,7 @@ class SceneUpdate:
             self.old = store.manifest(scene)
         except GoldenError:
             self.old = None  # every frame is rewritten, and the manifest with them
+        self.created_folder = not self.folder.exists()
         self.entries: dict[str, ManifestEntry] = {}
         self.staged: list[tuple[Path, Path]] = []
         self.counts = UpdateCounts()
@@ -214,6 +215,8 @@ class SceneUpdate:
         for staged, _ in self.staged:
             staged.unlink(missing_ok=True)
         self.staged = []
+        if self.created_folder and self.folder.is_dir() and not any(self.folder.iterdir()):
+            self.folder.rmdir()
 
     def _changed(self) -> bool:
         return self.counts.added + self.counts.changed > 0

@@ -1,8 +1,91 @@
-"""Shared test settings."""
+"""Shared test settings and fixtures."""
 
 from __future__ import annotations
 
+import shutil
+import textwrap
+from pathlib import Path
+
+import pytest
 from hypothesis import settings
+
+from harness.golden import GoldenStore
+from harness.loader import Suite, load_suite
 
 settings.register_profile("default", max_examples=200, deadline=None)
 settings.load_profile("default")
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+TINY_SCENE = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+SCENE = Scene(
+    name="{name}",
+    size=(64, 64),
+    frames=[
+        Pose(name=f"a{{angle:03d}}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle),
+             pivot=(0.2, 0.0, 0.1))
+        for angle in {angles}
+    ],
+)
+"""
+
+
+@pytest.fixture(scope="session")
+def suite() -> Suite:
+    """The project's own scenes."""
+    return load_suite(ROOT / "scenes")
+
+
+@pytest.fixture(scope="session")
+def store() -> GoldenStore:
+    """The project's committed goldens (read only: tests never write here)."""
+    return GoldenStore(ROOT / "golden")
+
+
+class Project:
+    """A scratch project: a scenes folder, a golden folder and an output folder."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.scenes = root / "scenes"
+        self.golden = root / "golden"
+        self.out = root / "out"
+        self.scenes.mkdir()
+
+    def write_scene(
+        self, name: str, angles: list[int] | None = None, *, file: str | None = None
+    ) -> Path:
+        path = self.scenes / f"{file or name}.py"
+        path.write_text(TINY_SCENE.format(name=name, angles=angles or [0, 40, 90]))
+        return path
+
+    def write_script(self, file: str, source: str) -> Path:
+        path = self.scenes / f"{file}.py"
+        path.write_text(textwrap.dedent(source))
+        return path
+
+    def copy_scene(self, name: str) -> None:
+        shutil.copy(ROOT / "scenes" / f"{name}.py", self.scenes / f"{name}.py")
+        if (ROOT / "golden" / name).is_dir():
+            shutil.copytree(ROOT / "golden" / name, self.golden / name)
+
+    def args(self, *extra: str) -> list[str]:
+        return [*extra, "--scenes", str(self.scenes), "--golden", str(self.golden)]
+
+    def snapshot(self) -> dict[str, bytes]:
+        """Every golden file's bytes, to prove nothing was touched."""
+        return {
+            str(p.relative_to(self.golden)): p.read_bytes()
+            for p in sorted(self.golden.rglob("*"))
+            if p.is_file()
+        }
+
+
+@pytest.fixture
+def project(tmp_path: Path) -> Project:
+    return Project(tmp_path)

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 import trimesh.transformations as tt
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -141,6 +141,8 @@ def test_log_of_identity_is_zero_about_x() -> None:
 # ----------------------------------------------------------- interpolation
 @given(unit_quaternions(), unit_quaternions(), st.floats(0.0, 1.0))
 def test_matrix_slerp_equals_quaternion_slerp(a: Quaternion, b: Quaternion, t: float) -> None:
+    # At exactly 180° apart the two shortest arcs (±90° mid-way) are equally right.
+    assume(a.angle_to(b) < np.pi - 1e-6)
     expected = slerp(a, b, t).to_matrix()
     np.testing.assert_allclose(matrix_slerp(a.to_matrix(), b.to_matrix(), t), expected, atol=1e-9)
 

@@ -1,0 +1,385 @@
+"""The ``harness`` command, driven in process through ``main(argv)``."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.cli import main
+from harness.images import read_png, write_png
+from tests.conftest import Project
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+# ---------------------------------------------------------------- list
+def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "list")
+    assert status == 0
+    for scene in ("spin", "euler_sweep", "slerp", "composition", "gimbal_lock", "double_cover"):
+        assert scene in out
+
+
+# --------------------------------------------------------------- check
+def test_check_passes_on_the_committed_goldens(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    status, out, _ = run(capsys, "check", "spin", "double_cover", "--out", str(tmp_path / "out"))
+    assert status == 0, out
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert results["schema"] == 1
+    assert results["exit_code"] == 0
+    assert results["summary"]["frames"] == {"pass": 54, "fail": 0, "missing": 0, "error": 0}
+    frame = results["scenes"][1]["frames"][0]
+    assert set(frame) == {
+        "scene",
+        "frame",
+        "status",
+        "message",
+        "fast_path",
+        "metrics",
+        "tolerance",
+        "evidence",
+    }
+    assert frame["fast_path"] is True
+    assert results["provenance"]["backend"] == "osmesa"
+
+
+def test_missing_golden_fails_with_the_command_that_creates_it(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    assert "MISSING tiny/a000" in out
+    assert "harness update tiny" in out
+    assert (project.out / "tiny" / "a000.actual.png").is_file()
+    assert not project.golden.exists()  # check never creates goldens
+
+
+def test_update_then_check_round_trip(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    project.write_scene("tiny")
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0
+    assert "update: 3 added, 0 changed, 0 unchanged, 0 removed" in out
+    assert sorted(p.name for p in (project.golden / "tiny").iterdir()) == [
+        "a000.depth.exr", "a000.png", "a040.depth.exr", "a040.png",
+        "a090.depth.exr", "a090.png", "manifest.json",
+    ]  # fmt: skip
+    _, metadata = read_png(project.golden / "tiny" / "a040.png")
+    assert metadata["scene"] == "tiny"
+    assert metadata["frame"] == "a040"
+    assert json.loads(metadata["inputs"])["axis_angle"]["angle_deg"] == 40
+    assert json.loads(metadata["provenance"])["backend"] == "osmesa"
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 0, out
+
+
+def test_update_rewrites_only_what_changed_and_removes_what_is_gone(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny", [0, 40, 90])
+    assert main(["update", *project.args()]) == 0
+    before = project.snapshot()
+    stamps = {p: p.stat().st_mtime_ns for p in (project.golden / "tiny").glob("*.png")}
+    capsys.readouterr()
+
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0
+    assert "update: 0 added, 0 changed, 3 unchanged, 0 removed" in out
+    assert project.snapshot() == before
+    assert stamps == {p: p.stat().st_mtime_ns for p in stamps}
+
+    project.write_scene("tiny", [0, 45, 180])  # a040 -> a045 (new), a090 removed, a180 added
+    _, out, _ = run(capsys, "update", *project.args())
+    assert "update: 2 added, 0 changed, 1 unchanged, 2 removed" in out
+    names = sorted(p.name for p in (project.golden / "tiny").glob("*.png"))
+    assert names == ["a000.png", "a045.png", "a180.png"]
+    manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
+    assert sorted(manifest["frames"]) == ["a000", "a045", "a180"]
+
+
+def test_update_rewrites_a_golden_whose_pixels_changed(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    assert main(["update", *project.args()]) == 0
+    golden = project.golden / "tiny" / "a040.png"
+    color, _ = read_png(golden)
+    write_png(golden, np.ascontiguousarray(255 - color))  # someone damaged it
+    capsys.readouterr()
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0
+    assert "update: 0 added, 1 changed, 2 unchanged, 0 removed" in out
+    assert main(["check", *project.args("--out", str(project.out))]) == 0
+
+
+def test_a_regression_fails_with_evidence(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny", [0, 40, 90])
+    assert main(["update", *project.args()]) == 0
+    # The scene now renders 41° where the golden holds 40°, under the old frame name.
+    source = project.scenes / "tiny.py"
+    source.write_text(
+        source.read_text().replace("angle=angle", "angle=angle + (1 if angle == 40 else 0)")
+    )
+    before = project.snapshot()
+    capsys.readouterr()
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    line = next(line for line in out.splitlines() if line.startswith("FAIL"))
+    assert "tiny/a040" in line
+    assert "differing=" in line and "ssim=" in line
+    for name in ("a040.actual.png", "a040.expected.png", "a040.diff.png"):
+        assert (project.out / "tiny" / name).is_file()
+        assert str(project.out / "tiny" / name) in line or name.endswith("expected.png")
+    assert project.snapshot() == before  # never into golden/
+    results = json.loads((project.out / "results.json").read_text())
+    failed = [f for f in results["scenes"][0]["frames"] if f["status"] == "fail"]
+    assert [f["frame"] for f in failed] == ["a040"]
+    assert failed[0]["metrics"]["differing_pixels"] > 0
+
+
+def test_corrupt_golden_is_an_error_naming_the_file(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    assert main(["update", *project.args()]) == 0
+    damaged = project.golden / "tiny" / "a040.png"
+    damaged.write_bytes(damaged.read_bytes()[:60])
+    capsys.readouterr()
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    line = next(line for line in out.splitlines() if "tiny/a040" in line)
+    assert line.startswith("ERROR") and str(damaged) in line
+
+
+def test_golden_of_the_wrong_size_is_an_error_naming_the_file(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    assert main(["update", *project.args()]) == 0
+    wrong = project.golden / "tiny" / "a000.png"
+    write_png(wrong, np.zeros((32, 32, 3), np.uint8))
+    capsys.readouterr()
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    assert f"{wrong}: golden is 32x32, the scene renders 64x64" in out
+
+
+def test_broken_script_is_reported_and_the_others_still_run(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    project.write_script("broken", "SCENE = (\n")
+    project.write_script("raises", "raise RuntimeError('no cube today')\n")
+    assert main(["update", "tiny", *project.args()]) == 0
+    capsys.readouterr()
+    status, out, err = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    assert "broken.py:1: does not parse" in out
+    assert "raises.py:1: raised RuntimeError: no cube today" in out
+    assert "3 frames: 3 passed" in out
+    assert "Traceback" not in out + err
+
+
+def test_update_refuses_to_bless_a_scene_whose_checks_fail(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script(
+        "contradiction",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene, differ
+
+        SCENE = Scene(
+            name="contradiction",
+            size=(64, 64),
+            frames=[Pose(name="a", rotation=AxisAngle(axis=(0, 1, 0), angle=30))],
+            checks=[differ("a", "a:matrix")],  # the two paths agree, so this cannot hold
+        )
+        """,
+    )
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 1
+    assert "goldens not written" in out
+    assert not (project.golden / "contradiction").exists()
+
+
+def test_nan_or_zero_axis_is_an_error_naming_scene_and_frame(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script(
+        "bad_axes",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene
+
+        SCENE = Scene(
+            name="bad_axes",
+            size=(64, 64),
+            frames=[
+                Pose(name="good", rotation=AxisAngle(axis=(0, 1, 0), angle=30)),
+                Pose(name="zero", rotation=AxisAngle(axis=(0, 0, 0), angle=30)),
+                Pose(name="nan", rotation=AxisAngle(axis=(0, 1, 0), angle=float("nan"))),
+            ],
+        )
+        """,
+    )
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 1
+    assert "bad_axes/zero: axis: axis must have non-zero length" in out
+    assert "bad_axes/nan: angle: components must be finite" in out
+    assert not (project.golden / "bad_axes").exists()
+
+
+def test_unknown_scene_exits_2_and_lists_the_known_ones(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "check", "nope")
+    assert status == 2
+    assert "unknown scene 'nope'" in err and "spin" in err and "gimbal_lock" in err
+
+
+def test_scene_name_that_would_escape_golden_is_rejected(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("../escape", file="escape")
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 1
+    assert "scene name '../escape' is not allowed" in out
+    assert not (project.root / "escape").exists()
+    assert not project.golden.exists()
+
+
+def test_no_scenes_exits_2(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    status, _, err = run(capsys, "check", *project.args())
+    assert status == 2
+    assert "no scene scripts" in err
+
+
+def test_out_inside_golden_is_refused(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    project.write_scene("tiny")
+    project.golden.mkdir()
+    status, _, err = run(capsys, "check", *project.args("--out", str(project.golden / "evidence")))
+    assert status == 2
+    assert "never written inside the golden folder" in err
+
+
+def test_out_folder_of_someone_elses_is_not_wiped(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    precious = project.root / "mine" / "thesis.tex"
+    precious.parent.mkdir()
+    precious.write_text("do not delete")
+    status, _, err = run(capsys, "check", *project.args("--out", str(precious.parent)))
+    assert status == 2
+    assert "not made by harness" in err
+    assert precious.read_text() == "do not delete"
+
+
+def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([]) == 2
+    assert main(["check", "--backend", "vulkan"]) == 2
+    assert main(["render", "spin"]) == 2  # --out is required
+    capsys.readouterr()
+
+
+# -------------------------------------------------------------- render
+def test_render_writes_every_frame(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    project.write_scene("tiny")
+    out = project.root / "renders"
+    status, text, _ = run(
+        capsys,
+        "render",
+        "tiny",
+        "--out",
+        str(out),
+        "--scenes",
+        str(project.scenes),
+        "--all-representations",
+    )
+    assert status == 0
+    assert "render: 12 images written" in text
+    assert (out / "a040.png").is_file() and (out / "a040.euler.png").is_file()
+    first, _ = read_png(out / "a040.png")
+    second, _ = read_png(out / "a040.matrix.png")
+    assert np.array_equal(first, second)
+
+
+# ---------------------------------------------------------------- diff
+def test_diff_of_identical_files_passes(capsys: pytest.CaptureFixture[str], store: object) -> None:
+    golden = Path(__file__).resolve().parent.parent / "golden" / "spin" / "inside_030.png"
+    status, out, _ = run(capsys, "diff", str(golden), str(golden))
+    assert status == 0
+    assert "PASS" in out and "0 pixels (0%) over 1e-06" in out
+
+
+def test_diff_of_different_files_fails_and_writes_a_diff(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    golden = Path(__file__).resolve().parent.parent / "golden" / "spin"
+    output = tmp_path / "d.png"
+    status, out, _ = run(
+        capsys,
+        "diff",
+        str(golden / "inside_030.png"),
+        str(golden / "inside_045.png"),
+        "-o",
+        str(output),
+    )
+    assert status == 1
+    assert "FAILURE" in out
+    assert output.is_file()
+    diff, _ = read_png(output)
+    assert diff.max() > 0
+    loose = ["--fail", "1.0"]
+    assert (
+        main(["diff", str(golden / "inside_030.png"), str(golden / "inside_045.png"), *loose]) == 0
+    )
+
+
+def test_diff_of_unreadable_file_exits_2(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    junk = tmp_path / "junk.png"
+    junk.write_bytes(b"not a png")
+    status, _, err = run(capsys, "diff", str(junk), str(junk))
+    assert status == 2
+    assert str(junk) in err
+    status, _, err = run(capsys, "diff", str(tmp_path / "none.png"), str(junk))
+    assert status == 2 and "no such file" in err
+
+
+def test_diff_of_different_sizes_fails(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    write_png(tmp_path / "a.png", np.zeros((8, 8, 3), np.uint8))
+    write_png(tmp_path / "b.png", np.zeros((8, 9, 3), np.uint8))
+    status, out, _ = run(capsys, "diff", str(tmp_path / "a.png"), str(tmp_path / "b.png"))
+    assert status == 1
+    assert "8x8x3" in out and "9x8x3" in out
+
+
+def test_internal_errors_are_one_line_not_a_traceback(
+    capsys: pytest.CaptureFixture[str], project: Project, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    project.write_scene("tiny")
+
+    def explode(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("simulated")
+
+    monkeypatch.setattr("harness.cli.check_cmd.run_check", explode)
+    status, out, err = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 2
+    assert "internal error: RuntimeError: simulated" in err
+    assert "Traceback" not in out + err
+    assert os.environ.get("PYOPENGL_PLATFORM") == "osmesa"

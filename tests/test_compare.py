@@ -1,0 +1,116 @@
+"""harness.compare: the metrics against their definitions, and the verdict rule."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from harness.compare import Tolerance, compare, diff_image
+from harness.image import RenderedImage
+
+
+def frame(seed: int = 0, size: int = 32) -> RenderedImage:
+    rng = np.random.default_rng(seed)
+    color = rng.integers(0, 256, size=(size, size, 3), dtype=np.uint8)
+    depth = rng.uniform(5.0, 9.0, size=(size, size)).astype(np.float32)
+    depth[:4] = 0.0  # background rows
+    return RenderedImage(color=color, depth=depth)
+
+
+def edited(
+    image: RenderedImage,
+    *,
+    color: dict[tuple[int, int], int] | None = None,
+    depth: dict[tuple[int, int], float] | None = None,
+) -> RenderedImage:
+    c, d = image.color.copy(), image.depth.copy()
+    for (y, x), delta in (color or {}).items():
+        c[y, x, 0] = np.uint8((int(c[y, x, 0]) + delta) % 256)
+    for (y, x), value in (depth or {}).items():
+        d[y, x] = value
+    return RenderedImage(color=c, depth=d)
+
+
+def test_identical_frames_pass_with_perfect_scores() -> None:
+    a = frame()
+    result = compare(a, frame(), Tolerance())
+    assert result.passed and result.reasons == ()
+    m = result.metrics
+    assert (m.differing_pixels, m.max_color_error, m.max_depth_error, m.rms) == (0, 0, 0.0, 0.0)
+    assert math.isinf(m.psnr) and m.ssim == 1.0
+    assert m.to_dict()["psnr"] is None
+
+
+def test_one_channel_over_threshold_is_a_differing_pixel() -> None:
+    a = frame()
+    b = edited(a, color={(10, 10): 9})
+    strict = compare(b, a, Tolerance(color_threshold=8))
+    assert not strict.passed
+    assert strict.metrics.differing_pixels == 1
+    assert "1 pixels differ (> 0)" in strict.reasons[0]
+    assert compare(b, a, Tolerance(color_threshold=8, max_differing_pixels=1)).passed
+    assert compare(edited(a, color={(10, 10): 8}), a, Tolerance(color_threshold=8)).passed
+
+
+def test_rms_and_psnr_match_their_definitions() -> None:
+    a, b = frame(1), frame(2)
+    m = compare(a, b, Tolerance()).metrics
+    mse = np.mean((a.color.astype(float) - b.color.astype(float)) ** 2)
+    assert m.rms == pytest.approx(math.sqrt(mse))
+    assert m.psnr == pytest.approx(10 * math.log10(255**2 / mse))  # PSNR's definition
+    assert abs(m.ssim) < 0.1  # unrelated noise images are uncorrelated
+
+
+def test_coverage_change_counts_as_differing() -> None:
+    a = frame()
+    b = edited(a, depth={(2, 3): 7.0})  # geometry where a has background
+    m = compare(b, a, Tolerance()).metrics
+    assert m.coverage_mismatch == 1 and m.differing_pixels == 1
+
+
+def test_depth_alone_fails_a_frame() -> None:
+    """A 0.1° error can keep colours within threshold but always moves depth."""
+    a = frame()
+    b = edited(a, depth={(20, 20): float(a.depth[20, 20]) + 2e-4})
+    result = compare(b, a, Tolerance(max_depth_error=1e-4))
+    assert not result.passed
+    assert result.metrics.differing_pixels == 0
+    assert result.metrics.max_depth_error == pytest.approx(2e-4, rel=0.05)  # float32 depth
+    assert "depth differs by" in result.reasons[0]
+
+
+def test_sizes_must_match() -> None:
+    with pytest.raises(ValueError, match="image sizes differ"):
+        compare(frame(size=32), frame(size=16), Tolerance())
+
+
+def test_diff_image_marks_colour_and_depth_differences() -> None:
+    a = frame()
+    b = edited(a, color={(10, 10): 100}, depth={(20, 20): float(a.depth[20, 20]) + 1.0})
+    picture = diff_image(b, a, Tolerance())
+    assert tuple(picture[10, 10]) == (255, 0, 255)
+    assert tuple(picture[20, 20]) == (0, 255, 255)
+    assert picture[25, 25].max() <= 90  # everything else dimmed grey
+    assert picture[25, 25, 0] == picture[25, 25, 1] == picture[25, 25, 2]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"color_threshold": 300}, "color_threshold"),
+        ({"max_differing_pixels": -1}, "max_differing_pixels"),
+        ({"max_depth_error": float("nan")}, "max_depth_error"),
+    ],
+)
+def test_tolerance_rejects_nonsense(kwargs: dict[str, float], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        Tolerance(**kwargs)
+
+
+def test_rendered_image_checks_its_arrays() -> None:
+    with pytest.raises(ValueError, match="color"):
+        RenderedImage(color=np.zeros((4, 4, 4), np.uint8), depth=np.zeros((4, 4), np.float32))
+    with pytest.raises(ValueError, match="depth"):
+        RenderedImage(color=np.zeros((4, 4, 3), np.uint8), depth=np.zeros((4, 4), np.float64))

@@ -1,0 +1,129 @@
+"""harness.golden: where goldens live, the manifest, the fast path and atomic updates."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.compare import Tolerance
+from harness.errors import GoldenError
+from harness.golden import MANIFEST, GoldenStore, SceneUpdate
+from harness.image import RenderedImage
+from harness.provenance import Provenance
+
+PROVENANCE = Provenance(
+    backend="osmesa", gl_renderer="llvmpipe", gl_version="4.5 Mesa 22.3.6", mesa_version="22.3.6",
+    pyrender="0.1.45", pyopengl="3.1.10", numpy="2", cpu_vendor="v", cpu_model="m",
+)  # fmt: skip
+
+
+def image(seed: int) -> RenderedImage:
+    rng = np.random.default_rng(seed)
+    return RenderedImage(
+        color=rng.integers(0, 256, (8, 8, 3), dtype=np.uint8),
+        depth=rng.uniform(1, 2, (8, 8)).astype(np.float32),
+    )
+
+
+def write(store: GoldenStore, frames: dict[str, int]) -> SceneUpdate:
+    update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
+    for name, seed in frames.items():
+        update.add(name, image(seed), {"seed": seed})
+    update.commit()
+    return update
+
+
+@pytest.mark.parametrize("bad", ["../up", "a/b", "a\\b", "", ".hidden", "Spin", "x" * 65, "a b"])
+def test_paths_refuse_names_that_could_leave_the_store(tmp_path: Path, bad: str) -> None:
+    store = GoldenStore(tmp_path)
+    with pytest.raises(GoldenError, match="not allowed"):
+        store.paths(bad, "frame")
+    with pytest.raises(GoldenError, match="not allowed"):
+        store.paths("scene", bad)
+
+
+def test_paths_layout(tmp_path: Path) -> None:
+    paths = GoldenStore(tmp_path).paths("spin", "inside_000")
+    assert paths.color == tmp_path / "spin" / "inside_000.png"
+    assert paths.depth == tmp_path / "spin" / "inside_000.depth.exr"
+
+
+def test_manifest_records_hashes_inputs_and_provenance(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    manifest = store.manifest("scene")
+    assert manifest is not None
+    entry = manifest.frames["a"]
+    assert entry.color_sha256 == image(1).color_sha256
+    assert entry.inputs == {"seed": 1}
+    assert manifest.provenance["gl_renderer"] == "llvmpipe"
+    assert manifest.tolerance == Tolerance().to_dict()
+
+
+def test_fast_path_needs_matching_pixels_and_untouched_files(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    manifest = store.manifest("scene")
+    assert store.fast_match(manifest, "scene", "a", image(1))
+    assert not store.fast_match(manifest, "scene", "a", image(2))
+    assert not store.fast_match(manifest, "scene", "b", image(1))
+    png = store.paths("scene", "a").color
+    png.write_bytes(png.read_bytes() + b"\0")  # the file changed behind the manifest's back
+    assert not store.fast_match(manifest, "scene", "a", image(1))
+
+
+def test_load_decodes_what_was_written(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    loaded = store.load("scene", "a", (8, 8))
+    assert loaded.same_pixels(image(1))
+    with pytest.raises(GoldenError, match=r"a\.png: golden is 8x8, the scene renders 16x16"):
+        store.load("scene", "a", (16, 16))
+    with pytest.raises(GoldenError, match=r"b\.png: no such file"):
+        store.load("scene", "b", (8, 8))
+
+
+def test_corrupt_manifest_names_the_file(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    (tmp_path / "scene" / MANIFEST).write_text("{not json")
+    with pytest.raises(GoldenError, match=r"manifest\.json: corrupt manifest"):
+        store.manifest("scene")
+
+
+def test_unchanged_frames_are_not_rewritten(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1, "b": 2})
+    png = store.paths("scene", "a").color
+    stamp = png.stat().st_mtime_ns
+    update = write(store, {"a": 1, "b": 3})
+    assert (update.counts.unchanged, update.counts.changed) == (1, 1)
+    assert png.stat().st_mtime_ns == stamp
+
+
+def test_removed_frames_lose_their_goldens(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1, "b": 2})
+    update = write(store, {"a": 1})
+    assert update.counts.removed == 1
+    assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == [
+        "a.depth.exr",
+        "a.png",
+        MANIFEST,
+    ]
+    assert list(json.loads((tmp_path / "scene" / MANIFEST).read_text())["frames"]) == ["a"]
+
+
+def test_discard_leaves_the_old_goldens_untouched(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    before = {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()}
+    update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
+    update.add("a", image(9), {})
+    update.add("new", image(10), {})
+    assert any(p.name.startswith(".staged-") for p in (tmp_path / "scene").iterdir())
+    update.discard()
+    assert {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()} == before

@@ -1,0 +1,63 @@
+"""harness.loader: scene scripts, and every way one can be broken."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from harness.errors import SceneError
+from harness.loader import load_scene, load_suite
+from tests.conftest import Project
+
+
+def test_project_scenes_all_load(suite: object) -> None:
+    assert suite.failures == ()  # type: ignore[attr-defined]
+    assert sorted(suite.names) == [  # type: ignore[attr-defined]
+        "composition", "double_cover", "euler_sweep", "gimbal_lock", "slerp", "spin",
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("source", "message"),
+    [
+        ("SCENE = (\n", r"bad\.py:1: does not parse"),
+        ("x = 1\nraise ValueError('boom')\n", r"bad\.py:2: raised ValueError: boom"),
+        ("import no_such_module_here\n", r"bad\.py:1: raised ModuleNotFoundError"),
+        ("SCENE = 42\n", r"must assign a harness\.scene\.Scene to SCENE, found int"),
+        ("x = 1\n", r"found NoneType"),
+        (
+            "from harness.scene import Scene\nSCENE = Scene(name='bad', frames=[])\n",
+            r"bad\.py: scene 'bad': has no frames",
+        ),
+    ],
+)
+def test_broken_script_is_a_scene_error_naming_the_file(
+    project: Project, source: str, message: str
+) -> None:
+    path = project.write_script("bad", source)
+    with pytest.raises(SceneError, match=message):
+        load_scene(path)
+
+
+def test_one_broken_script_does_not_stop_the_others(project: Project) -> None:
+    project.write_scene("good")
+    project.write_script("bad", "raise RuntimeError('nope')\n")
+    project.write_script("_helpers", "raise RuntimeError('never loaded')\n")
+    suite = load_suite(project.scenes)
+    assert suite.names == ["good"]
+    assert [f.name for f in suite.failures] == ["bad"]
+    assert "RuntimeError: nope" in suite.failures[0].message
+
+
+def test_two_scripts_cannot_claim_one_name(project: Project) -> None:
+    project.write_scene("twin", file="first")
+    project.write_scene("twin", file="second")
+    suite = load_suite(project.scenes)
+    assert suite.names == ["twin"]
+    assert "already used by" in suite.failures[0].message
+
+
+def test_missing_folder(tmp_path: Path) -> None:
+    with pytest.raises(SceneError, match="scene folder not found"):
+        load_suite(tmp_path / "nowhere")

@@ -1,0 +1,134 @@
+"""harness.render, harness.stage and harness.provenance: real OSMesa renders."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from harness import matrices
+from harness.backend import select_backend
+from harness.compare import Tolerance, compare
+from harness.errors import RendererUnavailable
+from harness.golden import GoldenStore
+from harness.loader import Suite
+from harness.render import Renderer, renderer
+from harness.stage import FACE_COLORS
+
+PIVOT = (0.2, -0.1, 0.1)
+
+
+@pytest.fixture(scope="module")
+def gl() -> Renderer:
+    return renderer(256, 256, "osmesa")
+
+
+def pose(axis: tuple[float, float, float], angle: float) -> np.ndarray:
+    return matrices.about_pivot(matrices.axis_angle_matrix(axis, angle, degrees=True), PIVOT)
+
+
+def test_render_returns_colour_and_depth(gl: Renderer) -> None:
+    image = gl.render(pose((1, 1, 0), 30), PIVOT)
+    assert image.color.shape == (256, 256, 3) and image.color.dtype == np.uint8
+    assert image.depth.shape == (256, 256) and image.depth.dtype == np.float32
+    covered = image.depth > 0
+    assert 0.02 < covered.mean() < 0.5  # a cube, not an empty or full frame
+    assert np.all(image.color[~covered] == 0)  # black background
+
+
+def test_one_renderer_per_size_and_backend() -> None:
+    assert renderer(256, 256, "osmesa") is renderer(256, 256, "osmesa")
+    assert renderer(64, 64, "osmesa") is not renderer(256, 256, "osmesa")
+
+
+def test_re_renders_are_bit_exact(gl: Renderer) -> None:
+    first = gl.render(pose((1, 2, 3), 50), PIVOT)
+    gl.render(pose((0, 1, 0), 10), PIVOT)
+    again = gl.render(pose((1, 2, 3), 50), PIVOT)
+    assert first.same_pixels(again)
+
+
+def test_the_six_faces_have_distinct_colours() -> None:
+    assert len(set(FACE_COLORS.values())) == 6
+
+
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 0), (0, 0, 1)])
+@pytest.mark.parametrize("turn", [90, 180, 270])
+def test_a_symmetry_of_the_bare_cube_is_caught(
+    gl: Renderer, axis: tuple[float, float, float], turn: float
+) -> None:
+    """Turning about a face axis by a multiple of 90° maps the cube's shape onto itself;
+    only the face colours tell the two apart."""
+    centred = matrices.axis_angle_matrix((1, 2, 0.5), 35, degrees=True)
+    base = matrices.about_pivot(centred, (0, 0, 0))
+    turned = matrices.about_pivot(
+        centred @ matrices.axis_angle_matrix(axis, turn, degrees=True), (0, 0, 0)
+    )
+    a, b = gl.render(base, (0, 0, 0)), gl.render(turned, (0, 0, 0))
+    np.testing.assert_allclose(a.depth, b.depth, atol=1e-4)  # same shape on screen
+    assert not compare(b, a, Tolerance()).passed
+
+
+def test_every_golden_frame_fits_inside_the_image(suite: Suite, store: GoldenStore) -> None:
+    for loaded in suite.scenes:
+        for frame in loaded.scene.frames:
+            depth = store.load(loaded.scene.name, frame.name, loaded.scene.size).depth
+            border = np.concatenate([depth[0], depth[-1], depth[:, 0], depth[:, -1]])
+            assert np.all(border == 0), f"{loaded.scene.name}/{frame.name} touches the edge"
+
+
+def test_provenance_describes_the_machine(gl: Renderer) -> None:
+    provenance = gl.provenance
+    assert provenance.backend == "osmesa"
+    assert "llvmpipe" in provenance.gl_renderer or provenance.gl_renderer
+    assert provenance.mesa_version and provenance.mesa_version in provenance.gl_version
+    assert provenance.pyrender == "0.1.45"
+    assert provenance.pyopengl.startswith("3.1.")
+    assert provenance.cpu_vendor and provenance.numpy
+
+
+def test_backend_cannot_change_once_opengl_is_loaded(gl: Renderer) -> None:
+    with pytest.raises(RendererUnavailable, match="needs a new process"):
+        select_backend("egl")
+    with pytest.raises(RendererUnavailable, match="not supported"):
+        select_backend("vulkan")
+
+
+EGL_PROBE = textwrap.dedent(
+    """
+    import sys
+    from pathlib import Path
+    from harness.loader import load_scene
+    from harness.golden import GoldenStore
+    from harness.compare import measure
+    from harness.runner import render_frames
+    scene = load_scene(Path("scenes/spin.py"))
+    store = GoldenStore(Path("golden"))
+    worst = 0.0
+    for rendered in render_frames(scene, "egl"):
+        golden = store.load(scene.name, rendered.frame.name, scene.size)
+        image = rendered.images["quaternion"]
+        worst = max(worst, measure(image, golden, 8).differing_fraction)
+    print(worst)
+    """
+)
+
+
+def test_egl_backend_differs_from_osmesa_goldens_only_along_edges() -> None:
+    """Mesa's software EGL renders with 4× MSAA; OSMesa does not.  Run in a fresh
+    process: the backend is fixed when OpenGL is first imported."""
+    probe = subprocess.run(
+        [sys.executable, "-c", "import os; os.environ['PYOPENGL_PLATFORM']='egl'; "
+         "import pyrender; pyrender.OffscreenRenderer(8, 8)"],
+        capture_output=True, text=True, check=False, timeout=120,
+    )  # fmt: skip
+    if probe.returncode != 0:
+        pytest.skip(f"no EGL on this machine: {probe.stderr.strip().splitlines()[-1:]}")
+    result = subprocess.run(
+        [sys.executable, "-c", EGL_PROBE], capture_output=True, text=True, check=True, timeout=300
+    )
+    worst = float(result.stdout.strip())
+    assert 0.0 < worst < 0.02, worst  # edges only: about 0.4% of a frame
