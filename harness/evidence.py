@@ -49,7 +49,7 @@ class EvidenceFolder:
         expected: RenderedImage | None,
         tolerance: Tolerance,
     ) -> Evidence:
-        """Write ``<scene>/<name>.actual.png``, plus ``.expected.png`` and ``.diff.png`` if given."""
+        """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given."""
         folder = self.root / scene
         folder.mkdir(parents=True, exist_ok=True)
         actual_path = folder / f"{name}.actual.png"
