@@ -41,7 +41,7 @@ def as_floats(value: ArrayLike, name: str, *, trailing: tuple[int, ...] = ()) ->
     if trailing and (array.ndim < len(trailing) or array.shape[-len(trailing) :] != trailing):
         expected = ", ".join(str(n) for n in trailing)
         raise ValueError(f"{name}: expected shape (..., {expected}), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         bad = array[~np.isfinite(array)].ravel()[0]
         raise ValueError(f"{name}: components must be finite, found {bad!r} in shape {array.shape}")
     return array
@@ -50,10 +50,19 @@ def as_floats(value: ArrayLike, name: str, *, trailing: tuple[int, ...] = ()) ->
 def unit_vectors(value: ArrayLike, name: str) -> FloatArray:
     """Return ``value`` (shape ``(..., 3)``) scaled to unit length; zero length raises."""
     vectors = as_floats(value, name, trailing=(3,))
-    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
-    if np.any(length <= ZERO_LENGTH):
+    largest = np.max(np.abs(vectors), axis=-1, keepdims=True)
+    if np.any(largest <= ZERO_LENGTH):
         raise ValueError(f"{name}: axis must have non-zero length, got {vectors.tolist()!r}")
-    return np.asarray(vectors / length)
+    return scaled_to_unit(vectors, largest)
+
+
+def scaled_to_unit(vectors: FloatArray, largest: FloatArray) -> FloatArray:
+    """``vectors / |vectors|``, dividing by the largest component first so that tiny
+    vectors (whose squares would underflow) come out exactly as unit as large ones.
+    A zero vector stays zero."""
+    scaled = vectors / largest
+    length = np.linalg.norm(scaled, axis=-1, keepdims=True)
+    return np.asarray(scaled / np.where(length > 0, length, 1.0))  # zero stays zero
 
 
 def radians(angle: ArrayLike, name: str, *, degrees: bool) -> FloatArray:
@@ -128,17 +137,29 @@ def blockwise(
     has shape ``(*leading, width)``.  This is numpy on whole blocks, not a
     Python loop over elements: it only keeps the temporaries small.
     """
-    flat = [np.broadcast_to(a, (*leading, a.shape[-1])).reshape(-1, a.shape[-1]) for a in inputs]
     count = int(np.prod(leading, dtype=np.int64))
+    flat = [_flatten(a, leading, count) for a in inputs]
+    if count <= BLOCK:  # one block: no staging buffer needed
+        single = np.empty((width, count))
+        for row, result in zip(single, kernel(*(f.T for f in flat)), strict=True):
+            row[:] = result
+        return single.T.reshape(*leading, width)
     out = np.empty((count, width))
-    rows = np.empty((width, min(BLOCK, count)))
+    staging = np.empty((width, BLOCK))
     for start in range(0, count, BLOCK):
         stop = min(start + BLOCK, count)
         results = kernel(*(f[start:stop].T for f in flat))
-        for row, result in zip(rows, results, strict=True):
+        for row, result in zip(staging, results, strict=True):
             row[: stop - start] = result
-        out[start:stop] = rows[:, : stop - start].T
+        out[start:stop] = staging[:, : stop - start].T
     return out.reshape(*leading, width)
+
+
+def _flatten(array: FloatArray, leading: tuple[int, ...], count: int) -> FloatArray:
+    """``array`` as ``(count, k)``, broadcast over ``leading`` if it is not already that shape."""
+    if array.shape[:-1] != leading:
+        array = np.broadcast_to(array, (*leading, array.shape[-1]))
+    return array.reshape(count, array.shape[-1])
 
 
 def broadcast_shape(name: str, *arrays: Any) -> tuple[int, ...]:

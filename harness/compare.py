@@ -108,34 +108,81 @@ def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
 
 def measure(actual: RenderedImage, expected: RenderedImage, color_threshold: int) -> Metrics:
     """All metrics; SSIM and PSNR come from scikit-image."""
-    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
+    from skimage.metrics import peak_signal_noise_ratio
 
-    a, b = actual.color.astype(np.int16), expected.color.astype(np.int16)
-    color_error = np.abs(a - b).max(axis=-1)
+    difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
+    color_error = _largest_channel(np.abs(difference))
     covered_a, covered_b = actual.depth > 0, expected.depth > 0
     coverage = covered_a != covered_b
     differing = (color_error > color_threshold) | coverage
     both = covered_a & covered_b
     depth_error = float(np.abs(actual.depth - expected.depth)[both].max(initial=0.0))
+    squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
     identical = bool(np.array_equal(actual.color, expected.color))
     psnr, ssim = math.inf, 1.0
     if not identical:
         psnr = float(peak_signal_noise_ratio(expected.color, actual.color, data_range=255))  # type: ignore[no-untyped-call]
-        ssim = float(
-            structural_similarity(  # type: ignore[no-untyped-call]
-                expected.color, actual.color, channel_axis=-1, data_range=255
-            )
-        )
+        ssim = structural_similarity_where_changed(expected.color, actual.color)
     return Metrics(
         differing_pixels=int(differing.sum()),
         differing_fraction=float(differing.mean()),
         coverage_mismatch=int(coverage.sum()),
         max_color_error=int(color_error.max()),
-        rms=float(np.sqrt(np.mean((a - b).astype(np.float64) ** 2))),
+        rms=math.sqrt(squares / difference.size),
         psnr=psnr,
         ssim=ssim,
         max_depth_error=depth_error,
     )
+
+
+def _largest_channel(values: NDArray[np.int16]) -> NDArray[np.int16]:
+    """Per-pixel maximum over the three channels (``max(axis=-1)`` is several times slower)."""
+    return np.maximum(np.maximum(values[..., 0], values[..., 1]), values[..., 2])
+
+
+#: scikit-image's default SSIM window is 7×7 uniform: a radius of 3 pixels.
+SSIM_RADIUS = 3
+
+
+def structural_similarity_where_changed(
+    first: NDArray[np.uint8], second: NDArray[np.uint8]
+) -> float:
+    """scikit-image's mean SSIM of two RGB images, computed only where it can differ from 1.
+
+    Where a 7×7 window holds the same pixels in both images, the two means,
+    variances and the covariance coincide, so the SSIM map there is 1.  The
+    mean over the whole image (skimage's: every window centre at least 3
+    pixels from the border, averaged per channel) is therefore the sum of
+    the map over centres whose window touches a changed pixel, plus 1 for
+    every other centre.  That map is computed by skimage on the smallest
+    crop that holds those windows.  Agrees with skimage on the full image to
+    rounding (about 1e-16); a frame that changes in a few edge pixels costs
+    a fraction of the full computation.
+    """
+    from skimage.metrics import structural_similarity
+
+    changed = np.any(first != second, axis=-1)
+    rows, columns = np.nonzero(changed)
+    if rows.size == 0:
+        return 1.0
+    height, width = changed.shape
+    r = SSIM_RADIUS
+    top, bottom = int(rows.min()), int(rows.max()) + 1
+    left, right = int(columns.min()), int(columns.max()) + 1
+    # data needed by those windows: 2r around the changes, within the image
+    y0, y1 = max(top - 2 * r, 0), min(bottom + 2 * r, height)
+    x0, x1 = max(left - 2 * r, 0), min(right + 2 * r, width)
+    _, ssim_map = structural_similarity(  # type: ignore[no-untyped-call]
+        first[y0:y1, x0:x1], second[y0:y1, x0:x1], channel_axis=-1, data_range=255, full=True
+    )
+    # window centres that touch a change, within skimage's valid area
+    cy0, cy1 = max(top - r, r), min(bottom + r, height - r)
+    cx0, cx1 = max(left - r, r), min(right + r, width - r)
+    region = ssim_map[cy0 - y0 : cy1 - y0, cx0 - x0 : cx1 - x0]
+    centres = (height - 2 * r) * (width - 2 * r)
+    untouched = centres - region.shape[0] * region.shape[1]
+    per_channel = (region.sum(axis=(0, 1), dtype=np.float64) + untouched) / centres
+    return float(per_channel.mean())
 
 
 def diff_image(
@@ -149,7 +196,9 @@ def diff_image(
     """
     grey = expected.color.astype(np.float32).mean(axis=-1) * 0.35
     picture = np.repeat(grey[..., None], 3, axis=-1).astype(np.uint8)
-    color_error = np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16)).max(-1)
+    color_error = _largest_channel(
+        np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16))
+    )
     coverage = (actual.depth > 0) != (expected.depth > 0)
     both = (actual.depth > 0) & (expected.depth > 0)
     depth_only = both & (np.abs(actual.depth - expected.depth) > tolerance.max_depth_error)

@@ -41,7 +41,10 @@ class RenderedImage:
         return _sha256(self.depth)
 
     def same_pixels(self, other: RenderedImage) -> bool:
-        return self.color_sha256 == other.color_sha256 and self.depth_sha256 == other.depth_sha256
+        """Bit-identical colour and depth (compared directly: cheaper than hashing both)."""
+        return bool(
+            np.array_equal(self.color, other.color) and np.array_equal(self.depth, other.depth)
+        )
 
 
 def _sha256(array: NDArray[np.generic]) -> str:

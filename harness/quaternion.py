@@ -43,6 +43,7 @@ from harness._arrays import (
     euler_axes,
     radians,
     rotation_matrices,
+    scaled_to_unit,
     unit_vectors,
 )
 
@@ -294,10 +295,11 @@ class Quaternion:
         """
         q = self.normalized()._q
         q = np.where(q[..., :1] < 0, -q, q)
-        sin_half = np.linalg.norm(q[..., 1:], axis=-1)
+        largest = np.max(np.abs(q[..., 1:]), axis=-1, keepdims=True)
+        turned = largest > 0
+        axis = np.where(turned, scaled_to_unit(q[..., 1:], np.where(turned, largest, 1.0)), _X_AXIS)
+        sin_half = np.sum(axis * q[..., 1:], axis=-1)  # |vector part|, without underflow
         angle = 2.0 * np.arctan2(sin_half, q[..., 0])
-        safe = np.where(sin_half > 0, sin_half, 1.0)[..., None]
-        axis = np.where(sin_half[..., None] > 0, q[..., 1:] / safe, _X_AXIS)
         return axis, angle
 
     @classmethod

@@ -9,6 +9,7 @@ has made an llvmpipe context hangs.
 
 from __future__ import annotations
 
+import ctypes
 import functools
 from typing import Any
 
@@ -29,6 +30,8 @@ class Renderer:
         select_backend(backend)
         try:
             import pyrender
+
+            _key_contexts_by_address()
 
             self._offscreen: Any = pyrender.OffscreenRenderer(width, height)
         except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
@@ -59,6 +62,32 @@ class Renderer:
 def renderer(width: int, height: int, backend: str) -> Renderer:
     """The process's renderer for ``width × height`` on ``backend``."""
     return Renderer(width, height, backend)
+
+
+def _key_contexts_by_address() -> None:
+    """Make PyOpenGL's current-context handle usable as a dictionary key.
+
+    With PyOpenGL 3.1.5+ on OSMesa, every ``GetCurrentContext()`` returns a new
+    ``OSMesaContext_pointer`` object, and two of them never compare equal.
+    pyrender keys its shader-program cache on that handle, so the cache
+    missed on every render: each frame recompiled its shaders, which cost
+    about 3 MB of llvmpipe JIT code per mesh per frame (never freed while
+    the context lives) and half the render time.  Keying on the address the
+    handle points at restores the cache.  The shaders, and so the pixels,
+    are the same.
+    """
+    import OpenGL.contextdata as contextdata
+
+    original = contextdata.getContext
+    if getattr(original, "keyed_by_address", False):
+        return
+
+    def get_context(context: Any = None) -> Any:
+        handle = original(context)
+        return handle if isinstance(handle, int) else ctypes.cast(handle, ctypes.c_void_p).value
+
+    get_context.keyed_by_address = True  # type: ignore[attr-defined]
+    contextdata.getContext = get_context
 
 
 def _explain(backend: str, exc: Exception) -> str:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from harness.compare import Tolerance, compare, diff_image
+from harness.compare import Tolerance, compare, diff_image, structural_similarity_where_changed
 from harness.image import RenderedImage
 
 
@@ -114,3 +114,28 @@ def test_rendered_image_checks_its_arrays() -> None:
         RenderedImage(color=np.zeros((4, 4, 4), np.uint8), depth=np.zeros((4, 4), np.float32))
     with pytest.raises(ValueError, match="depth"):
         RenderedImage(color=np.zeros((4, 4, 3), np.uint8), depth=np.zeros((4, 4), np.float64))
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        [(100, 120)],  # one pixel in the middle
+        [(0, 0)],  # in a corner, where skimage reflects
+        [(2, 250), (250, 3)],  # far apart, near the border
+        [(y, x) for y in range(60, 130, 3) for x in range(80, 170, 5)],  # a large patch
+    ],
+)
+def test_ssim_where_changed_equals_skimage_on_the_whole_image(
+    changes: list[tuple[int, int]],
+) -> None:
+    from skimage.metrics import structural_similarity
+
+    rng = np.random.default_rng(3)
+    first = (rng.integers(0, 40, size=(256, 256, 3)) + 100).astype(np.uint8)
+    second = first.copy()
+    for y, x in changes:
+        second[y, x] = rng.integers(0, 256, size=3)
+    expected = structural_similarity(first, second, channel_axis=-1, data_range=255)
+    got = structural_similarity_where_changed(first, second)
+    assert got == pytest.approx(expected, abs=1e-12)
+    assert got < 1.0
