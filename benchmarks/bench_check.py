@@ -3,9 +3,10 @@
     .venv/bin/python benchmarks/bench_check.py [--repeat R]
 
 1. Runs ``check`` on the default suite (``scenes/`` against ``golden/``) and a
-   bare pyrender loop that renders the same number of images at the same
-   size on the same stage, alternating, best of R; prints the ratio.
-   Goal: ratio ≤ 1.25.
+   bare pyrender loop that builds the same poses and renders the same number
+   of images at the same size on the same stage, alternating, best of R;
+   prints the ratio, so that it measures what comparison, hashing and I/O
+   add.  Goal: ratio ≤ 1.25.  The ratio to the renders alone is printed too.
 2. Runs ``check`` on generated scenes of growing length and prints the peak
    memory traced during each.  Goal: it does not grow with the frame count.
 """
@@ -30,20 +31,22 @@ from harness.scene import Scene
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def bare_loop(suite: Suite) -> tuple[float, int]:
-    """Render every representation of every frame with nothing else: the floor."""
+def bare_loop(suite: Suite) -> tuple[float, float, int]:
+    """The floor: build every pose of every frame (the same math ``check`` runs) and
+    render each with nothing else.  Returns (pose seconds, render seconds, images)."""
+    start = time.perf_counter()
     poses = [
         (loaded.scene.size, pose, frame.pivot)
         for loaded in suite.scenes
         for frame in loaded.scene.frames
         for pose in frame.poses().values()
     ]
-    start = time.perf_counter()
+    posed = time.perf_counter()
     for (width, height), pose, pivot in poses:
         gl = renderer(width, height, "osmesa")
         gl.stage.place(pose, pivot)
         gl._offscreen.render(gl.stage.scene)
-    return time.perf_counter() - start, len(poses)
+    return posed - start, time.perf_counter() - posed, len(poses)
 
 
 def full_check(suite: Suite, out: Path) -> float:
@@ -95,22 +98,27 @@ def main() -> None:
         work = Path(scratch)
         bare_loop(suite)  # warm up: contexts, shaders, imports
         full_check(suite, work / "warm")
-        bare, checked = [], []
+        posing, rendering, checked = [], [], []
         for i in range(args.repeat):
-            elapsed, images = bare_loop(suite)
-            bare.append(elapsed)
+            pose_time, render_time, images = bare_loop(suite)
+            posing.append(pose_time)
+            rendering.append(render_time)
             checked.append(full_check(suite, work / f"out{i}"))
         frames = sum(len(s.scene.frames) for s in suite.scenes)
-        best_bare, best_check = min(bare), min(checked)
+        best_pose, best_render, best_check = min(posing), min(rendering), min(checked)
+        bare = best_pose + best_render
         print(
             f"default suite: {frames} frames, {images} images of 256x256 (OSMesa), "
             f"best of {args.repeat}"
         )
-        print(f"  bare pyrender loop  {best_bare:7.2f} s  {best_bare / images * 1e3:6.2f} ms/image")
+        print(f"  poses (4 paths)     {best_pose:7.2f} s")
+        per_image = best_render / images * 1e3
+        print(f"  bare render loop    {best_render:7.2f} s  {per_image:6.2f} ms/image")
         print(
             f"  harness check       {best_check:7.2f} s  {best_check / images * 1e3:6.2f} ms/image"
         )
-        print(f"  ratio check/bare    {best_check / best_bare:7.3f}   (goal <= 1.25)")
+        print(f"  ratio check/(poses + bare renders)  {best_check / bare:6.3f}   (goal <= 1.25)")
+        print(f"  ratio check/bare renders alone      {best_check / best_render:6.3f}")
         print("peak traced memory of check against frame count:")
         for count in (25, 100, 400):
             peak, elapsed = peak_memory(count, work)

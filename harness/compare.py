@@ -108,8 +108,6 @@ def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
 
 def measure(actual: RenderedImage, expected: RenderedImage, color_threshold: int) -> Metrics:
     """All metrics; SSIM and PSNR come from scikit-image."""
-    from skimage.metrics import peak_signal_noise_ratio
-
     difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
     color_error = _largest_channel(np.abs(difference))
     covered_a, covered_b = actual.depth > 0, expected.depth > 0
@@ -118,11 +116,9 @@ def measure(actual: RenderedImage, expected: RenderedImage, color_threshold: int
     both = covered_a & covered_b
     depth_error = float(np.abs(actual.depth - expected.depth)[both].max(initial=0.0))
     squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
-    identical = bool(np.array_equal(actual.color, expected.color))
-    psnr, ssim = math.inf, 1.0
-    if not identical:
-        psnr = float(peak_signal_noise_ratio(expected.color, actual.color, data_range=255))  # type: ignore[no-untyped-call]
-        ssim = structural_similarity_where_changed(expected.color, actual.color)
+    box = changed_box(expected.color, actual.color)
+    psnr = peak_signal_noise_ratio_where_changed(expected.color, actual.color, box)
+    ssim = structural_similarity_where_changed(expected.color, actual.color, box)
     return Metrics(
         differing_pixels=int(differing.sum()),
         differing_fraction=float(differing.mean()),
@@ -143,9 +139,43 @@ def _largest_channel(values: NDArray[np.int16]) -> NDArray[np.int16]:
 #: scikit-image's default SSIM window is 7×7 uniform: a radius of 3 pixels.
 SSIM_RADIUS = 3
 
+Box = tuple[int, int, int, int]  # top, bottom, left, right (exclusive)
+
+
+def changed_box(first: NDArray[np.uint8], second: NDArray[np.uint8]) -> Box | None:
+    """The smallest box holding every pixel where the two RGB images differ; ``None`` if none."""
+    rows = np.flatnonzero(np.any(first != second, axis=(1, 2)))
+    if rows.size == 0:
+        return None
+    columns = np.flatnonzero(
+        np.any(first[rows[0] : rows[-1] + 1] != second[rows[0] : rows[-1] + 1], axis=(0, 2))
+    )
+    return int(rows[0]), int(rows[-1]) + 1, int(columns[0]), int(columns[-1]) + 1
+
+
+def peak_signal_noise_ratio_where_changed(
+    first: NDArray[np.uint8], second: NDArray[np.uint8], box: Box | None
+) -> float:
+    """scikit-image's PSNR of the whole images, computed on the box where they differ.
+
+    Outside the box the squared error is zero, so the whole image's mean
+    squared error is the box's scaled by the ratio of their areas: PSNR
+    gains 10·log10(image area / box area).  Infinite for identical images.
+    """
+    from skimage.metrics import peak_signal_noise_ratio
+
+    if box is None:
+        return math.inf
+    top, bottom, left, right = box
+    inside = peak_signal_noise_ratio(  # type: ignore[no-untyped-call]
+        first[top:bottom, left:right], second[top:bottom, left:right], data_range=255
+    )
+    area = first.shape[0] * first.shape[1]
+    return float(inside + 10.0 * math.log10(area / ((bottom - top) * (right - left))))
+
 
 def structural_similarity_where_changed(
-    first: NDArray[np.uint8], second: NDArray[np.uint8]
+    first: NDArray[np.uint8], second: NDArray[np.uint8], box: Box | None
 ) -> float:
     """scikit-image's mean SSIM of two RGB images, computed only where it can differ from 1.
 
@@ -161,14 +191,11 @@ def structural_similarity_where_changed(
     """
     from skimage.metrics import structural_similarity
 
-    changed = np.any(first != second, axis=-1)
-    rows, columns = np.nonzero(changed)
-    if rows.size == 0:
+    if box is None:
         return 1.0
-    height, width = changed.shape
+    height, width = first.shape[:2]
     r = SSIM_RADIUS
-    top, bottom = int(rows.min()), int(rows.max()) + 1
-    left, right = int(columns.min()), int(columns.max()) + 1
+    top, bottom, left, right = box
     # data needed by those windows: 2r around the changes, within the image
     y0, y1 = max(top - 2 * r, 0), min(bottom + 2 * r, height)
     x0, x1 = max(left - 2 * r, 0), min(right + 2 * r, width)

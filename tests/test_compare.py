@@ -7,7 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from harness.compare import Tolerance, compare, diff_image, structural_similarity_where_changed
+from harness.compare import (
+    Tolerance,
+    changed_box,
+    compare,
+    diff_image,
+    peak_signal_noise_ratio_where_changed,
+    structural_similarity_where_changed,
+)
 from harness.image import RenderedImage
 
 
@@ -125,17 +132,31 @@ def test_rendered_image_checks_its_arrays() -> None:
         [(y, x) for y in range(60, 130, 3) for x in range(80, 170, 5)],  # a large patch
     ],
 )
-def test_ssim_where_changed_equals_skimage_on_the_whole_image(
+def test_metrics_where_changed_equal_skimage_on_the_whole_image(
     changes: list[tuple[int, int]],
 ) -> None:
-    from skimage.metrics import structural_similarity
+    from skimage.metrics import peak_signal_noise_ratio, structural_similarity
 
     rng = np.random.default_rng(3)
     first = (rng.integers(0, 40, size=(256, 256, 3)) + 100).astype(np.uint8)
     second = first.copy()
     for y, x in changes:
         second[y, x] = rng.integers(0, 256, size=3)
+    box = changed_box(first, second)
     expected = structural_similarity(first, second, channel_axis=-1, data_range=255)
-    got = structural_similarity_where_changed(first, second)
+    got = structural_similarity_where_changed(first, second, box)
     assert got == pytest.approx(expected, abs=1e-12)
     assert got < 1.0
+    psnr = peak_signal_noise_ratio(first, second, data_range=255)
+    assert peak_signal_noise_ratio_where_changed(first, second, box) == pytest.approx(
+        psnr, rel=1e-12
+    )
+
+
+def test_changed_box_is_tight() -> None:
+    first = np.zeros((20, 30, 3), np.uint8)
+    second = first.copy()
+    assert changed_box(first, second) is None
+    second[3, 7, 1] = 5
+    second[11, 2, 0] = 9
+    assert changed_box(first, second) == (3, 12, 2, 8)
