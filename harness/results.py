@@ -84,6 +84,7 @@ class CheckResult:
     tolerance: Tolerance
     message: str = ""
     identical: bool = False
+    rotation_gap_deg: float | None = None
     metrics: Metrics | None = None
     evidence: Evidence = field(default_factory=Evidence)
 
@@ -100,6 +101,7 @@ class CheckResult:
             "status": str(self.status),
             "message": self.message,
             "identical": self.identical,
+            "rotation_gap_deg": self.rotation_gap_deg,
             "metrics": None if self.metrics is None else self.metrics.to_dict(),
             "tolerance": self.tolerance.to_dict(),
             "evidence": self.evidence.to_dict(),

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
+from harness import matrices
+from harness._arrays import FloatArray
 from harness.compare import compare
 from harness.errors import GoldenError
 from harness.evidence import EvidenceFolder
@@ -39,8 +41,11 @@ from harness.scene import Expect, ImageRef, ResolvedCheck, Scene
 
 @dataclass(frozen=True, kw_only=True)
 class RenderedFrame:
+    """A frame's images and the ``4×4`` poses they were rendered from, by representation."""
+
     frame: Frame
     images: dict[str, RenderedImage]
+    poses: dict[str, FloatArray] = field(default_factory=dict)
     error: str = ""
 
 
@@ -60,6 +65,7 @@ def render_frames(scene: Scene, backend: str) -> Iterator[RenderedFrame]:
         yield RenderedFrame(
             frame=frame,
             images={name: gl.render(pose, frame.pivot) for name, pose in poses.items()},
+            poses=poses,
         )
 
 
@@ -71,6 +77,7 @@ class CheckBook:
         self.pending: list[ResolvedCheck] = list(scene.resolved_checks)
         self.uses: Counter[ImageRef] = Counter(r for c in self.pending for r in (c.first, c.second))
         self.images: dict[ImageRef, RenderedImage] = {}
+        self.poses: dict[ImageRef, FloatArray] = {}
         self.done: dict[str, str] = {}  # frame -> error ("" when it rendered)
 
     def add(self, rendered: RenderedFrame) -> list[CheckResult]:
@@ -80,6 +87,7 @@ class CheckBook:
             ref = ImageRef(name, representation)
             if self.uses[ref]:
                 self.images[ref] = image
+                self.poses[ref] = rendered.poses[representation]
         ready = [
             c for c in self.pending if c.first.frame in self.done and c.second.frame in self.done
         ]
@@ -91,6 +99,7 @@ class CheckBook:
                 self.uses[ref] -= 1
                 if not self.uses[ref]:
                     self.images.pop(ref, None)
+                    self.poses.pop(ref, None)
         return results
 
     def _evaluate(self, check: ResolvedCheck) -> CheckResult:
@@ -107,6 +116,7 @@ class CheckBook:
         if broken:
             return replace(result, message=f"not rendered: {broken[0]}")
         first, second = self.images[check.first], self.images[check.second]
+        result = replace(result, rotation_gap_deg=_rotation_gap_deg(self.poses, check))
         identical = first.same_pixels(second)
         if identical and check.expect == Expect.AGREE:
             return replace(result, status=Status.PASS, identical=True)
@@ -133,6 +143,13 @@ class CheckBook:
             metrics=comparison.metrics,
             evidence=evidence,
         )
+
+
+def _rotation_gap_deg(poses: dict[ImageRef, FloatArray], check: ResolvedCheck) -> float:
+    """The angle, in degrees, of the rotation taking one pose's orientation to the other's."""
+    first, second = poses[check.first][:3, :3], poses[check.second][:3, :3]
+    _, angle = matrices.axis_angle_from_matrix(first.T @ second)
+    return float(np.rad2deg(angle))
 
 
 def _file_label(ref: ImageRef) -> str:

@@ -130,6 +130,13 @@ def test_slerp_report_shows_the_lerps_drifting_mid_way(suite: Suite, store: Gold
     assert max(c.metrics.differing_pixels for c in measured if c.metrics) > 100
     required = [c for c in result.checks if c.expect == "agree"]
     assert required and all(c.status == Status.PASS for c in required)
+    gaps = {
+        (c.first.split(":")[0], c.second.split(":")[1]): c.rotation_gap_deg for c in result.checks
+    }
+    assert all(gaps[(f"t{k:02d}of8", "matrix_slerp")] < 1e-9 for k in range(9))
+    for k in (1, 2, 3):  # nlerp lags, then leads, by the same angle: symmetric about t = ½
+        assert gaps[(f"t{k:02d}of8", "nlerp")] > 1.0
+        assert gaps[(f"t{k:02d}of8", "nlerp")] == pytest.approx(gaps[(f"t{8 - k:02d}of8", "nlerp")])
 
 
 def test_images_are_released_as_soon_as_no_check_needs_them(suite: Suite) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 from harness.backend import BACKENDS, default_backend
 from harness.errors import UsageError
 from harness.loader import LoadedScene, Suite, load_suite
-from harness.results import FAILING, RunResult
+from harness.results import FAILING, RunResult, Status
 
 
 def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
@@ -74,8 +74,10 @@ def print_report(run: RunResult) -> None:
                 parts += [f"{k}={v}" for k, v in frame.evidence.to_dict().items() if v]
                 print("  ".join(parts))
         for check in scene.checks:
-            if check.status in FAILING:
+            if check.status in FAILING or check.status == Status.MEASURED:
                 parts = [f"{check.status.upper():<7} {check.label}"]
+                if check.rotation_gap_deg is not None and not check.identical:
+                    parts.append(f"rotation_gap={check.rotation_gap_deg:.4f}deg")
                 if check.metrics is not None:
                     parts.append(check.metrics.summary())
                 if check.message:
