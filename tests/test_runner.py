@@ -87,7 +87,7 @@ def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
             ):
                 escaped.append(f"{scene_name}/{frame_name}")
     assert escaped == []
-    assert identities <= 8
+    assert identities == 6  # z, x, y and xyz at 0° in euler_sweep; spin at 0° twice
 
 
 def test_gimbal_lock_frames_render_identically_and_families_differ(
