@@ -65,13 +65,7 @@ class FrameOutcome:
     def problems(self) -> list[str]:
         lines = [self.error] if self.error else []
         results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
-        for result in [*results, *self.checks]:
-            if result.status in FAILING:
-                metrics = result.metrics.summary() if result.metrics else ""
-                paths = " ".join(f"{k}={v}" for k, v in result.evidence.to_dict().items() if v)
-                lines.append(
-                    f"{result.status}: {result.label}: {result.message} {metrics} {paths}".strip()
-                )
+        lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
         return lines
 
     def assert_ok(self) -> None:

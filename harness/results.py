@@ -59,6 +59,10 @@ class FrameResult:
     def label(self) -> str:
         return f"{self.scene}/{self.frame}"
 
+    def line(self) -> str:
+        """One line for a person: status, frame, metrics, why, and the evidence."""
+        return _line(self.status, self.label, [], self.metrics, self.message, self.evidence)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "scene": self.scene,
@@ -92,6 +96,13 @@ class CheckResult:
     def label(self) -> str:
         return f"{self.scene}: {self.first} {self.expect} {self.second}"
 
+    def line(self) -> str:
+        """One line for a person: status, the pair, how far apart, why, and the evidence."""
+        extras = []
+        if self.rotation_gap_deg is not None and not self.identical:
+            extras.append(f"rotation_gap={self.rotation_gap_deg:.4f}deg")
+        return _line(self.status, self.label, extras, self.metrics, self.message, self.evidence)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "scene": self.scene,
@@ -106,6 +117,23 @@ class CheckResult:
             "tolerance": self.tolerance.to_dict(),
             "evidence": self.evidence.to_dict(),
         }
+
+
+def _line(
+    status: Status,
+    label: str,
+    extras: list[str],
+    metrics: Metrics | None,
+    message: str,
+    evidence: Evidence,
+) -> str:
+    parts = [f"{status.upper():<7} {label}", *extras]
+    if metrics is not None:
+        parts.append(metrics.summary())
+    if message:
+        parts.append(message)
+    parts += [f"{k}={v}" for k, v in evidence.to_dict().items() if v]
+    return "  ".join(parts)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -173,13 +173,15 @@ def judge_frame(
     image = rendered.images[frame.representations[0]]
     if store.fast_match(manifest, scene.name, frame.name, image):
         return replace(result, status=Status.PASS, fast_path=True)
+
+    def keep(golden: RenderedImage | None) -> Evidence:
+        if evidence is None:
+            return Evidence()
+        return evidence.frame(scene.name, frame.name, image, golden, scene.tolerance)
+
     paths = store.paths(scene.name, frame.name)
     if not paths.color.exists():
-        found = (
-            evidence.frame(scene.name, frame.name, image, None, scene.tolerance)
-            if evidence
-            else Evidence()
-        )
+        found = keep(None)
         return replace(
             result,
             status=Status.MISSING,
@@ -193,11 +195,7 @@ def judge_frame(
     comparison = compare(image, golden, scene.tolerance)
     if comparison.passed:
         return replace(result, status=Status.PASS, metrics=comparison.metrics)
-    found = (
-        evidence.frame(scene.name, frame.name, image, golden, scene.tolerance)
-        if evidence
-        else Evidence()
-    )
+    found = keep(golden)
     return replace(
         result,
         status=Status.FAIL,

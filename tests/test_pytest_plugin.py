@@ -52,7 +52,7 @@ def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) 
     result = inner_pytest(scratch)
     assert result.returncode == 1
     assert "2 failed" in result.stdout
-    assert "missing: tiny/a000: no golden" in result.stdout
+    assert "MISSING tiny/a000  no golden" in result.stdout
     assert "harness update tiny" in result.stdout
 
 

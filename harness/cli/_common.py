@@ -60,29 +60,15 @@ def find_scene(suite: Suite, name: str) -> LoadedScene:
 
 
 def print_report(run: RunResult) -> None:
-    """One line per problem, then the summary."""
+    """One line per problem and per measured pair, and the scenes' notes."""
     for scene in run.scenes:
         if scene.error:
             print(f"ERROR   {scene.scene}: {scene.error}")
         for frame in scene.frames:
             if frame.status in FAILING:
-                parts = [f"{frame.status.upper():<7} {frame.label}"]
-                if frame.metrics is not None:
-                    parts.append(frame.metrics.summary())
-                if frame.message:
-                    parts.append(frame.message)
-                parts += [f"{k}={v}" for k, v in frame.evidence.to_dict().items() if v]
-                print("  ".join(parts))
+                print(frame.line())
         for check in scene.checks:
             if check.status in FAILING or check.status == Status.MEASURED:
-                parts = [f"{check.status.upper():<7} {check.label}"]
-                if check.rotation_gap_deg is not None and not check.identical:
-                    parts.append(f"rotation_gap={check.rotation_gap_deg:.4f}deg")
-                if check.metrics is not None:
-                    parts.append(check.metrics.summary())
-                if check.message:
-                    parts.append(check.message)
-                parts += [f"{k}={v}" for k, v in check.evidence.to_dict().items() if v]
-                print("  ".join(parts))
+                print(check.line())
         for note in scene.notes:
             print(f"NOTE    {scene.scene}: {note}")
