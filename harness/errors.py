@@ -11,10 +11,6 @@ class SceneError(HarnessError):
     """A scene script cannot be loaded, or declares something invalid."""
 
 
-class FrameError(HarnessError):
-    """A frame's pose cannot be built (NaN, zero axis, not a rotation…)."""
-
-
 class GoldenError(HarnessError):
     """A golden file is missing, unreadable, corrupt or of the wrong size or channels."""
 

@@ -59,7 +59,7 @@ def render_frames(scene: Scene, backend: str) -> Iterator[RenderedFrame]:
             for name, pose in poses.items():
                 if not np.all(np.isfinite(pose)):
                     raise ValueError(f"representation {name!r} gives a non-finite pose")
-        except (ValueError, ArithmeticError) as exc:
+        except (ValueError, TypeError, ArithmeticError) as exc:  # NaN, zero axis, bad input
             yield RenderedFrame(frame=frame, images={}, error=f"{scene.name}/{frame.name}: {exc}")
             continue
         yield RenderedFrame(
