@@ -133,26 +133,24 @@ def blockwise(
 
     Each input has shape ``(*leading, k)`` (or broadcasts to it).  For every
     block of elements the kernel receives each input as its ``k`` component
-    rows, shape ``(k, block)``, and returns ``width`` result rows.  The result
-    has shape ``(*leading, width)``.  This is numpy on whole blocks, not a
-    Python loop over elements: it only keeps the temporaries small.
+    rows, shape ``(k, block)``, and returns ``width`` result rows.  This is
+    numpy on whole blocks, not a Python loop over elements: it only keeps
+    the temporaries small.
+
+    The result has shape ``(*leading, width)``.  It is stored component by
+    component (each of the ``width`` components contiguous) and returned as
+    a view in the requested shape: writing the components that way is what
+    makes the kernels fast, and it is an ordinary numpy array to the caller.
     """
     count = int(np.prod(leading, dtype=np.int64))
     flat = [_flatten(a, leading, count) for a in inputs]
-    if count <= BLOCK:  # one block: no staging buffer needed
-        single = np.empty((width, count))
-        for row, result in zip(single, kernel(*(f.T for f in flat)), strict=True):
-            row[:] = result
-        return single.T.reshape(*leading, width)
-    out = np.empty((count, width))
-    staging = np.empty((width, BLOCK))
+    components = np.empty((width, count))
     for start in range(0, count, BLOCK):
         stop = min(start + BLOCK, count)
         results = kernel(*(f[start:stop].T for f in flat))
-        for row, result in zip(staging, results, strict=True):
-            row[: stop - start] = result
-        out[start:stop] = staging[:, : stop - start].T
-    return out.reshape(*leading, width)
+        for row, result in zip(components, results, strict=True):
+            row[start:stop] = result
+    return np.moveaxis(components, 0, -1).reshape(*leading, width)
 
 
 def _flatten(array: FloatArray, leading: tuple[int, ...], count: int) -> FloatArray:

@@ -256,13 +256,11 @@ class Quaternion:
         (0, p) and of the result folded in; nothing else is simplified.
         """
         p = as_floats(points, "points", trailing=(3,))
-        self._nonzero_norm_squared("rotate")
         leading = broadcast_shape("quaternion and points", self._q[..., 0], p[..., 0])
         return blockwise(_sandwich, leading, 3, self._q, p)
 
     def to_matrix(self) -> FloatArray:
         """The rotation matrix, shape ``(..., 3, 3)``, acting on column vectors."""
-        self._nonzero_norm_squared("to_matrix")
         return blockwise(_matrix_entries, self.shape, 9, self._q).reshape(*self.shape, 3, 3)
 
     def basis(self) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -357,7 +355,6 @@ class Quaternion:
         ``(±90, y ∓ z, 0)``: z is 0 and y holds y ∓ z.  Never NaN.
         """
         axes = euler_axes(order)
-        self._nonzero_norm_squared("to_euler")
         found = blockwise(lambda q: _euler_angles(_matrix_entries(q), axes), self.shape, 3, self._q)
         if degrees:
             found = np.rad2deg(found)
@@ -460,6 +457,13 @@ _CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
 _X_AXIS = np.array([1.0, 0.0, 0.0])
 
 
+def _nonzero(squared_norm: FloatArray, operation: str) -> FloatArray:
+    """``squared_norm``, or ``ValueError`` if any quaternion in it is zero (checked per block)."""
+    if not squared_norm.all():
+        raise ValueError(f"{operation}: the zero quaternion has no rotation (it has no inverse)")
+    return squared_norm
+
+
 def _sum4(q: FloatArray) -> FloatArray:
     """Sum over the last axis of length 4, unrolled (faster than ``sum(axis=-1)``)."""
     return np.asarray(q[..., 0] + q[..., 1] + q[..., 2] + q[..., 3])
@@ -491,7 +495,7 @@ def _sandwich(q: FloatArray, p: FloatArray) -> list[FloatArray]:
     ty = w * py + (z * px - x * pz)
     tz = w * pz + (x * py - y * px)
     # vector part of t·(w, −u) = −t_w·u + w·t_v − t_v × u
-    scale = 1.0 / (w * w + x * x + y * y + z * z)
+    scale = 1.0 / _nonzero(w * w + x * x + y * y + z * z, "rotate")
     return [
         (w * tx - tw * x - (ty * z - tz * y)) * scale,
         (w * ty - tw * y - (tz * x - tx * z)) * scale,
@@ -502,7 +506,7 @@ def _sandwich(q: FloatArray, p: FloatArray) -> list[FloatArray]:
 def _matrix_entries(q: FloatArray) -> list[FloatArray]:
     """Row-major entries of the rotation matrix of q/|q|."""
     w, x, y, z = q
-    s = 2.0 / (w * w + x * x + y * y + z * z)
+    s = 2.0 / _nonzero(w * w + x * x + y * y + z * z, "to_matrix")
     xs, ys, zs = x * s, y * s, z * s
     wx, wy, wz = w * xs, w * ys, w * zs
     xx, xy, xz = x * xs, x * ys, x * zs
