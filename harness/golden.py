@@ -157,6 +157,9 @@ class SceneUpdate:
         except GoldenError:
             self.old = None  # every frame is rewritten, and the manifest with them
         self.created_folder = not self.folder.exists()
+        if not self.created_folder:  # leftovers of an update that was killed mid-way
+            for leftover in self.folder.glob(".staged-*"):
+                leftover.unlink()
         self.entries: dict[str, ManifestEntry] = {}
         self.staged: list[tuple[Path, Path]] = []
         self.counts = UpdateCounts()

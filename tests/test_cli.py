@@ -149,6 +149,36 @@ def test_a_regression_fails_with_evidence(
     assert failed[0]["metrics"]["differing_pixels"] > 0
 
 
+def test_a_failure_notes_how_this_machine_differs_from_the_goldens(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny", [0, 40])
+    assert main(["update", *project.args()]) == 0
+    manifest_path = project.golden / "tiny" / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    manifest["provenance"]["cpu_model"] = "Some Other CPU"
+    manifest_path.write_text(json.dumps(manifest))
+    source = project.scenes / "tiny.py"
+    source.write_text(source.read_text().replace("angle=angle", "angle=angle + 1"))
+    capsys.readouterr()
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    assert "NOTE    tiny: goldens were made elsewhere: cpu_model: 'Some Other CPU' ->" in out
+
+
+def test_an_interrupted_update_leaves_nothing_behind(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    assert main(["update", *project.args()]) == 0
+    leftover = project.golden / "tiny" / ".staged-a040.png"
+    leftover.write_bytes(b"half written")
+    assert main(["check", *project.args("--out", str(project.out))]) == 0  # ignored by check
+    assert main(["update", *project.args()]) == 0
+    assert not leftover.exists()
+    capsys.readouterr()
+
+
 def test_corrupt_golden_is_an_error_naming_the_file(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:

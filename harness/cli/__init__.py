@@ -8,6 +8,7 @@ failed, is missing or errored, 2 the command could not run.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -59,6 +60,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HarnessError as exc:
         print(f"harness {args.command}: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
+    except BrokenPipeError:  # e.g. `harness check | head`: the reader left
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keep the interpreter from re-raising
+        return EXIT_FAILED
     except KeyboardInterrupt:
         print(f"harness {args.command}: interrupted; goldens are unchanged", file=sys.stderr)
         return EXIT_UNUSABLE
