@@ -139,9 +139,6 @@ class GoldenStore:
                 )
         return RenderedImage(color=color, depth=depth)
 
-    def exists(self, scene: str, frame: str) -> bool:
-        return self.paths(scene, frame).color.exists()
-
 
 class SceneUpdate:
     """Stages one scene's goldens, then swaps them in all together (or not at all)."""

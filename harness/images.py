@@ -57,12 +57,6 @@ def read_exr(path: Path) -> NDArray[np.float32]:
     return np.ascontiguousarray(pixels[..., 0], dtype=np.float32)
 
 
-def read_any(path: Path) -> NDArray[np.uint8]:
-    """Read any image OpenImageIO knows as ``(H, W, C) uint8``."""
-    pixels, _ = _read(path, oiio.UINT8)
-    return np.ascontiguousarray(pixels, dtype=np.uint8)
-
-
 def _read(
     path: Path, pixel_type: oiio.TypeDesc | oiio.BASETYPE
 ) -> tuple[NDArray[np.generic], oiio.ImageSpec]:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness.errors import ImageFileError
-from harness.images import read_any, read_exr, read_png, write_exr, write_png
+from harness.images import read_exr, read_png, write_exr, write_png
 
 
 def test_png_round_trip_keeps_pixels_and_metadata(tmp_path: Path) -> None:
@@ -45,7 +45,6 @@ def test_wrong_channel_counts_are_refused(tmp_path: Path) -> None:
     write_png(tmp_path / "rgb.exr", np.zeros((4, 4, 3), np.uint8))
     with pytest.raises(ImageFileError, match="expected 1 depth channel"):
         read_exr(tmp_path / "rgb.exr")
-    assert read_any(tmp_path / "rgba.png").shape == (4, 4, 4)
 
 
 def test_unknown_format_cannot_be_written(tmp_path: Path) -> None:
