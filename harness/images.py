@@ -82,7 +82,7 @@ def _write(path: Path, spec: oiio.ImageSpec, pixels: NDArray[np.generic]) -> Non
     if output is None:
         raise ImageFileError(f"{path}: cannot write this format: {oiio.geterror()}")
     try:
-        if not output.open(str(path), spec) or not output.write_image(pixels):
+        if not output.open(str(path), spec) or not output.write_image(np.ascontiguousarray(pixels)):
             raise ImageFileError(f"{path}: write failed: {output.geterror()}")
     finally:
         output.close()

@@ -44,10 +44,8 @@ class Renderer:
         """Colour ``(H, W, 3) uint8`` and depth ``(H, W) float32`` of the cube at ``cube_pose``."""
         self.stage.place(cube_pose, pivot)
         color, depth = self._offscreen.render(self.stage.scene)
-        return RenderedImage(
-            color=np.ascontiguousarray(color[..., :3], dtype=np.uint8),
-            depth=np.ascontiguousarray(depth, dtype=np.float32),
-        )
+        # pyrender hands back views flipped to top-down rows; kept as views, not copied.
+        return RenderedImage(color=color[..., :3].astype(np.uint8, copy=False), depth=depth)
 
     @property
     def provenance(self) -> Provenance:

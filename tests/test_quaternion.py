@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 import trimesh.transformations as tt
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -357,6 +357,8 @@ def scipy_slerp(a: Quaternion, b: Quaternion, t: float) -> np.ndarray:
 
 @given(unit_quaternions(), unit_quaternions(), st.floats(0, 1))
 def test_slerp_matches_scipy(a: Quaternion, b: Quaternion, t: float) -> None:
+    # At exactly 180° apart the two shortest arcs (±90° mid-way) are equally right.
+    assume(a.angle_to(b) < np.pi - 1e-6)
     np.testing.assert_allclose(slerp(a, b, t).to_matrix(), scipy_slerp(a, b, t), atol=1e-9)
 
 
