@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -13,7 +14,10 @@ from harness.golden import GoldenStore
 from harness.loader import Suite, load_suite
 
 settings.register_profile("default", max_examples=200, deadline=None)
-settings.load_profile("default")
+# In CI the examples are derived from each test's name: a landing never hangs on
+# a new random draw; run locally to explore.
+settings.register_profile("ci", max_examples=200, deadline=None, derandomize=True)
+settings.load_profile("ci" if os.environ.get("CI") else "default")
 
 
 ROOT = Path(__file__).resolve().parent.parent
