@@ -17,8 +17,11 @@ import argparse
 import tempfile
 import time
 import tracemalloc
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
+from harness._arrays import FloatArray
 from harness.evidence import EvidenceFolder
 from harness.frames import Pose
 from harness.golden import GoldenStore
@@ -31,32 +34,51 @@ from harness.scene import Scene
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def bare_loop(suite: Suite) -> tuple[float, float, int]:
+@dataclass(frozen=True)
+class Timing:
+    wall: float
+    cpu: float  # all of this process's threads, llvmpipe's included
+
+
+def timed(work: Callable[[], object]) -> Timing:
+    wall, cpu = time.perf_counter(), time.process_time()
+    work()
+    return Timing(time.perf_counter() - wall, time.process_time() - cpu)
+
+
+def bare_loop(suite: Suite) -> tuple[Timing, Timing, int]:
     """The floor: build every pose of every frame (the same math ``check`` runs) and
-    render each with nothing else.  Returns (pose seconds, render seconds, images)."""
-    start = time.perf_counter()
-    poses = [
-        (loaded.scene.size, pose, frame.pivot)
-        for loaded in suite.scenes
-        for frame in loaded.scene.frames
-        for pose in frame.poses().values()
-    ]
-    posed = time.perf_counter()
-    for (width, height), pose, pivot in poses:
-        gl = renderer(width, height, "osmesa")
-        gl.stage.place(pose, pivot)
-        gl._offscreen.render(gl.stage.scene)
-    return posed - start, time.perf_counter() - posed, len(poses)
+    render each with nothing else.  Returns (pose time, render time, images)."""
+    poses: list[tuple[tuple[int, int], FloatArray, tuple[float, float, float]]] = []
+
+    def build() -> None:
+        poses.extend(
+            (loaded.scene.size, pose, frame.pivot)
+            for loaded in suite.scenes
+            for frame in loaded.scene.frames
+            for pose in frame.poses().values()
+        )
+
+    def render() -> None:
+        for (width, height), pose, pivot in poses:
+            gl = renderer(width, height, "osmesa")
+            gl.stage.place(pose, pivot)
+            gl._offscreen.render(gl.stage.scene)
+
+    return timed(build), timed(render), len(poses)
 
 
-def full_check(suite: Suite, out: Path) -> float:
+def full_check(suite: Suite, out: Path) -> Timing:
     evidence = EvidenceFolder(out, golden_root=ROOT / "golden")
     evidence.reset()
-    start = time.perf_counter()
-    result = run_check(suite, [], GoldenStore(ROOT / "golden"), "osmesa", evidence)
-    elapsed = time.perf_counter() - start
-    assert result.exit_code == 0, "the suite must pass for the benchmark to mean anything"
-    return elapsed
+    outcome = []
+    timing = timed(
+        lambda: outcome.append(
+            run_check(suite, [], GoldenStore(ROOT / "golden"), "osmesa", evidence)
+        )
+    )
+    assert outcome[0].exit_code == 0, "the suite must pass for the benchmark to mean anything"
+    return timing
 
 
 def generated(frames: int) -> Suite:
@@ -105,20 +127,23 @@ def main() -> None:
             rendering.append(render_time)
             checked.append(full_check(suite, work / f"out{i}"))
         frames = sum(len(s.scene.frames) for s in suite.scenes)
-        best_pose, best_render, best_check = min(posing), min(rendering), min(checked)
-        bare = best_pose + best_render
         print(
             f"default suite: {frames} frames, {images} images of 256x256 (OSMesa), "
             f"best of {args.repeat}"
         )
-        print(f"  poses (4 paths)     {best_pose:7.2f} s")
-        per_image = best_render / images * 1e3
-        print(f"  bare render loop    {best_render:7.2f} s  {per_image:6.2f} ms/image")
-        print(
-            f"  harness check       {best_check:7.2f} s  {best_check / images * 1e3:6.2f} ms/image"
-        )
-        print(f"  ratio check/(poses + bare renders)  {best_check / bare:6.3f}   (goal <= 1.25)")
-        print(f"  ratio check/bare renders alone      {best_check / best_render:6.3f}")
+        best = {
+            clock: [min(getattr(t, clock) for t in ts) for ts in (posing, rendering, checked)]
+            for clock in ("wall", "cpu")
+        }
+        print(f"{'':22}{'wall s':>8}{'cpu s':>8}")
+        for row, name in enumerate(("poses (4 paths)", "bare render loop", "harness check")):
+            print(f"  {name:<20}{best['wall'][row]:8.2f}{best['cpu'][row]:8.2f}")
+        print(f"  bare, per image     {best['wall'][1] / images * 1e3:8.2f} ms")
+        for clock, (pose, render, check) in best.items():
+            print(
+                f"  {clock:<4} ratio check/(poses + bare renders) {check / (pose + render):6.3f}"
+                f" (goal <= 1.25); check/bare renders alone {check / render:6.3f}"
+            )
         print("peak traced memory of check against frame count:")
         for count in (25, 100, 400):
             peak, elapsed = peak_memory(count, work)
