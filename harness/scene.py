@@ -119,6 +119,7 @@ class Scene:
     checks: Sequence[Check] | None = None
     size: tuple[int, int] = DEFAULT_SIZE
     description: str = ""
+    resolved_checks: tuple[ResolvedCheck, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check_name("scene", self.name)
@@ -141,16 +142,11 @@ class Scene:
             )
         checks = every_representation_agrees(self.frames) if self.checks is None else self.checks
         object.__setattr__(self, "checks", tuple(checks))
-        object.__setattr__(self, "_resolved", tuple(self._resolve(c) for c in checks))
+        object.__setattr__(self, "resolved_checks", tuple(self._resolve(c) for c in checks))
 
     @property
     def agreement_tolerance(self) -> Tolerance:
         return self.agreement if self.agreement is not None else self.tolerance
-
-    @property
-    def resolved_checks(self) -> tuple[ResolvedCheck, ...]:
-        resolved: tuple[ResolvedCheck, ...] = object.__getattribute__(self, "_resolved")
-        return resolved
 
     def frame(self, name: str) -> Frame:
         for frame in self.frames:
