@@ -206,7 +206,9 @@ class SceneUpdate:
             else self.old.provenance,
             frames=self.entries,
         )
-        _atomic_write(self.folder / MANIFEST, manifest.to_json())
+        text, path = manifest.to_json(), self.folder / MANIFEST
+        if not path.exists() or path.read_text(encoding="utf-8") != text:
+            _atomic_write(path, text)
         self.counts += UpdateCounts(removed=removed)
         return self.counts
 

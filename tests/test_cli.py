@@ -89,7 +89,7 @@ def test_update_rewrites_only_what_changed_and_removes_what_is_gone(
     project.write_scene("tiny", [0, 40, 90])
     assert main(["update", *project.args()]) == 0
     before = project.snapshot()
-    stamps = {p: p.stat().st_mtime_ns for p in (project.golden / "tiny").glob("*.png")}
+    stamps = {p: p.stat().st_mtime_ns for p in (project.golden / "tiny").iterdir()}
     capsys.readouterr()
 
     status, out, _ = run(capsys, "update", *project.args())
