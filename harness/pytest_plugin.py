@@ -75,11 +75,21 @@ class FrameOutcome:
             pytest.fail("\n".join(problems), pytrace=False)
 
 
+_SUITE = pytest.StashKey[Suite]()
+
+
+def _suite(config: pytest.Config) -> Suite:
+    """The scene scripts, loaded once per pytest run (at collection) and reused."""
+    if _SUITE not in config.stash:
+        config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"))
+    return config.stash[_SUITE]
+
+
 class _Session:
     """Loads the suite once and checks each scene once, on first use."""
 
     def __init__(self, config: pytest.Config, out: Path) -> None:
-        self.suite: Suite = load_suite(_path(config, "harness_scenes"))
+        self.suite = _suite(config)
         self.store = GoldenStore(_path(config, "harness_golden"))
         self.backend = _setting(config, "harness_backend")
         self.evidence = EvidenceFolder(out, golden_root=self.store.root)
@@ -108,7 +118,7 @@ class _Session:
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     if "harness_frame" not in metafunc.fixturenames:
         return
-    suite = load_suite(_path(metafunc.config, "harness_scenes"))
+    suite = _suite(metafunc.config)
     params = [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
     params += [(f.name, "") for f in suite.failures]
     metafunc.parametrize(

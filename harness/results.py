@@ -8,7 +8,7 @@ report and other tools read.  Paths in it are as given on the command line.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
@@ -64,16 +64,7 @@ class FrameResult:
         return _line(self.status, self.label, [], self.metrics, self.message, self.evidence)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "scene": self.scene,
-            "frame": self.frame,
-            "status": str(self.status),
-            "message": self.message,
-            "fast_path": self.fast_path,
-            "metrics": None if self.metrics is None else self.metrics.to_dict(),
-            "tolerance": self.tolerance.to_dict(),
-            "evidence": self.evidence.to_dict(),
-        }
+        return _record(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -104,19 +95,20 @@ class CheckResult:
         return _line(self.status, self.label, extras, self.metrics, self.message, self.evidence)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "scene": self.scene,
-            "first": self.first,
-            "second": self.second,
-            "expect": self.expect,
-            "status": str(self.status),
-            "message": self.message,
-            "identical": self.identical,
-            "rotation_gap_deg": self.rotation_gap_deg,
-            "metrics": None if self.metrics is None else self.metrics.to_dict(),
-            "tolerance": self.tolerance.to_dict(),
-            "evidence": self.evidence.to_dict(),
-        }
+        return _record(self)
+
+
+def _record(result: FrameResult | CheckResult) -> dict[str, Any]:
+    """A result as JSON-ready values, field by field, in declaration order."""
+    values: dict[str, Any] = {}
+    for item in fields(result):
+        value = getattr(result, item.name)
+        if isinstance(value, Status):
+            value = str(value)
+        elif isinstance(value, Metrics | Tolerance | Evidence):
+            value = value.to_dict()
+        values[item.name] = value
+    return values
 
 
 def _line(

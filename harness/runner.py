@@ -10,7 +10,7 @@ needs it, so memory does not grow with the number of frames.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -74,8 +74,15 @@ class CheckBook:
 
     def __init__(self, scene: Scene, evidence: EvidenceFolder | None) -> None:
         self.scene, self.evidence = scene, evidence
-        self.pending: list[ResolvedCheck] = list(scene.resolved_checks)
-        self.uses: Counter[ImageRef] = Counter(r for c in self.pending for r in (c.first, c.second))
+        order = {frame.name: index for index, frame in enumerate(scene.frames)}
+        # each check is due once the later of its two frames has been rendered
+        self.due: dict[str, list[ResolvedCheck]] = {}
+        for check in scene.resolved_checks:
+            later = max(check.first.frame, check.second.frame, key=order.__getitem__)
+            self.due.setdefault(later, []).append(check)
+        self.uses: Counter[ImageRef] = Counter(
+            r for c in scene.resolved_checks for r in (c.first, c.second)
+        )
         self.images: dict[ImageRef, RenderedImage] = {}
         self.poses: dict[ImageRef, FloatArray] = {}
         self.done: dict[str, str] = {}  # frame -> error ("" when it rendered)
@@ -88,12 +95,8 @@ class CheckBook:
             if self.uses[ref]:
                 self.images[ref] = image
                 self.poses[ref] = rendered.poses[representation]
-        ready = [
-            c for c in self.pending if c.first.frame in self.done and c.second.frame in self.done
-        ]
         results = []
-        for check in ready:
-            self.pending.remove(check)
+        for check in self.due.pop(name, []):
             results.append(self._evaluate(check))
             for ref in (check.first, check.second):
                 self.uses[ref] -= 1
@@ -266,13 +269,7 @@ def update_scene(scene: Scene, script: Path, store: GoldenStore, backend: str) -
     except BaseException:
         staging.discard()
         raise
-    return SceneResult(
-        scene=scene.name,
-        script=str(script),
-        frames=tuple(frames),
-        checks=tuple(checks),
-        updated=counts,
-    )
+    return replace(outcome, updated=counts)
 
 
 def run_check(
@@ -282,40 +279,44 @@ def run_check(
     backend: str,
     evidence: EvidenceFolder | None,
 ) -> RunResult:
-    results = [_failure(f) for f in _failures(suite, names)]
-    for loaded in _selected(suite, names):
-        results.append(check_scene(loaded.scene, loaded.script, store, backend, evidence))
+    """``check`` of the scenes named (all when ``names`` is empty)."""
+    results = _run(
+        suite, names, backend, lambda s: check_scene(s.scene, s.script, store, backend, evidence)
+    )
     return RunResult(
-        command="check", scenes=tuple(results), provenance=_any_provenance(suite, names, backend)
+        command="check", scenes=results, provenance=_any_provenance(suite, names, backend)
     )
 
 
 def run_update(suite: Suite, names: list[str], store: GoldenStore, backend: str) -> RunResult:
-    results = [_failure(f) for f in _failures(suite, names)]
-    for loaded in _selected(suite, names):
-        results.append(update_scene(loaded.scene, loaded.script, store, backend))
+    """``update`` of the scenes named; a full update also removes goldens of scenes now gone."""
+    results = _run(suite, names, backend, lambda s: update_scene(s.scene, s.script, store, backend))
     if not names and not suite.failures:
         for orphan in sorted(set(golden_scenes(store)) - set(suite.names)):
             removed = remove_scene(store, orphan)
-            results.append(
+            results += (
                 SceneResult(
                     scene=orphan,
                     script="",
                     updated=UpdateCounts(removed=removed),
                     notes=("scene script is gone; its goldens were removed",),
-                )
+                ),
             )
     return RunResult(
-        command="update", scenes=tuple(results), provenance=_any_provenance(suite, names, backend)
+        command="update", scenes=results, provenance=_any_provenance(suite, names, backend)
     )
+
+
+def _run(
+    suite: Suite, names: list[str], backend: str, run_scene: Callable[[LoadedScene], SceneResult]
+) -> tuple[SceneResult, ...]:
+    """Scripts that failed to load, as errors, then each selected scene run in turn."""
+    failed = [_failure(f) for f in suite.failures if not names or f.name in names]
+    return (*failed, *(run_scene(loaded) for loaded in _selected(suite, names)))
 
 
 def _selected(suite: Suite, names: list[str]) -> list[LoadedScene]:
     return [s for s in suite.scenes if not names or s.scene.name in names]
-
-
-def _failures(suite: Suite, names: list[str]) -> list[LoadFailure]:
-    return [f for f in suite.failures if not names or f.name in names]
 
 
 def _failure(failure: LoadFailure) -> SceneResult:

@@ -146,5 +146,5 @@ def test_images_are_released_as_soon_as_no_check_needs_them(suite: Suite) -> Non
     for rendered in render_frames(scene, "osmesa"):
         book.add(rendered)
         held.append(len(book.images))
-    assert book.pending == [] and book.images == {}
+    assert book.due == {} and book.images == {} and book.poses == {}
     assert max(held) <= 3  # the first frame of each family waits for its siblings

@@ -11,7 +11,7 @@ from harness.loader import LoadedScene, Suite, load_suite
 from harness.results import FAILING, RunResult, Status
 
 
-def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
+def add_scenes_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenes",
         type=Path,
@@ -19,6 +19,10 @@ def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="scene scripts (default: scenes)",
     )
+
+
+def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenes_argument(parser)
     parser.add_argument(
         "--golden",
         type=Path,

@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.cli._common import add_backend_argument, find_scene, load_selected
+from harness.cli._common import (
+    add_backend_argument,
+    add_scenes_argument,
+    find_scene,
+    load_selected,
+)
 from harness.errors import UsageError
 from harness.images import write_png
 from harness.runner import render_frames
@@ -16,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", type=Path, required=True, metavar="DIR", help="folder for the PNG files"
     )
-    parser.add_argument("--scenes", type=Path, default=Path("scenes"), metavar="DIR")
+    add_scenes_argument(parser)
     parser.add_argument(
         "--all-representations",
         action="store_true",
