@@ -21,15 +21,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness._arrays import FloatArray
 from harness.evidence import EvidenceFolder
 from harness.frames import Pose
 from harness.golden import GoldenStore
 from harness.loader import LoadedScene, Suite, load_suite
-from harness.render import renderer
+from harness.render import shared_renderer
 from harness.rotations import AxisAngle
 from harness.runner import run_check, run_update
 from harness.scene import Scene
+from harness.types import FloatArray
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -56,14 +56,15 @@ def bare_loop(suite: Suite) -> tuple[Timing, Timing, int]:
             (loaded.scene.size, pose, frame.pivot)
             for loaded in suite.scenes
             for frame in loaded.scene.frames
-            for pose in frame.poses().values()
+            for pose in frame.transforms().values()
         )
 
     def render() -> None:
-        for (width, height), pose, pivot in poses:
-            gl = renderer(width, height, "osmesa")
-            gl.stage.place(pose, pivot)
-            gl._offscreen.render(gl.stage.scene)
+        gl = shared_renderer("osmesa")
+        for size, pose, pivot in poses:
+            target = gl._target(size)
+            target.stage.place(pose, pivot)
+            target.offscreen.render(target.stage.scene)
 
     return timed(build), timed(render), len(poses)
 
@@ -74,7 +75,7 @@ def full_check(suite: Suite, out: Path) -> Timing:
     outcome = []
     timing = timed(
         lambda: outcome.append(
-            run_check(suite, [], GoldenStore(ROOT / "golden"), "osmesa", evidence)
+            run_check(suite, [], GoldenStore(ROOT / "golden"), shared_renderer("osmesa"), evidence)
         )
     )
     assert outcome[0].exit_code == 0, "the suite must pass for the benchmark to mean anything"
@@ -99,12 +100,12 @@ def generated(frames: int) -> Suite:
 def peak_memory(frames: int, work: Path) -> tuple[float, float]:
     suite = generated(frames)
     store = GoldenStore(work / f"golden{frames}")
-    assert run_update(suite, [], store, "osmesa").exit_code == 0
+    assert run_update(suite, [], store, shared_renderer("osmesa")).exit_code == 0
     evidence = EvidenceFolder(work / f"out{frames}", golden_root=store.root)
     evidence.reset()
     tracemalloc.start()
     start = time.perf_counter()
-    assert run_check(suite, [], store, "osmesa", evidence).exit_code == 0
+    assert run_check(suite, [], store, shared_renderer("osmesa"), evidence).exit_code == 0
     elapsed = time.perf_counter() - start
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()

@@ -1,7 +1,7 @@
 """Input checks shared by the quaternion and matrix paths.
 
 This module knows arrays, not rotations: it imports nothing from the rest of
-the package, so ``harness.matrices`` can use it and stay independent of
+the package but :mod:`harness.types`, so ``harness.matrices`` can use it and stay independent of
 ``harness.quaternion``.  Every failure is a ``ValueError`` whose message names
 the argument and shows what was wrong with it.
 """
@@ -12,9 +12,9 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-FloatArray = NDArray[np.float64]
+from harness.types import FloatArray
 
 #: Tait–Bryan orders, written in the order the rotations are applied.
 EULER_ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")

@@ -25,7 +25,16 @@ from numpy.typing import NDArray
 
 from harness.image import RenderedImage
 
-__all__ = ["Comparison", "Metrics", "Tolerance", "compare", "diff_image"]
+__all__ = [
+    "Comparison",
+    "Metrics",
+    "PixelClasses",
+    "Tolerance",
+    "classify",
+    "compare",
+    "compute_metrics",
+    "diff_image",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -89,9 +98,7 @@ class Comparison:
 
 def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance) -> Comparison:
     """Measure ``actual`` against ``expected`` and judge it with ``tolerance``."""
-    if actual.depth.shape != expected.depth.shape:
-        raise ValueError(f"image sizes differ: {actual.size} against {expected.size}")
-    metrics = measure(actual, expected, tolerance.color_threshold)
+    metrics = compute_metrics(actual, expected, tolerance)
     reasons = []
     if metrics.differing_pixels > tolerance.max_differing_pixels:
         reasons.append(
@@ -106,28 +113,67 @@ def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
     )
 
 
-def measure(actual: RenderedImage, expected: RenderedImage, color_threshold: int) -> Metrics:
-    """All metrics; SSIM and PSNR come from scikit-image."""
-    difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
-    color_error = _largest_channel(np.abs(difference))
+@dataclass(frozen=True, eq=False)
+class PixelClasses:
+    """Every pixel of a pair of frames, classified once, by the rule in this module's docstring.
+
+    All masks are ``(H, W) bool``; ``color_error`` is the largest channel
+    difference per pixel, ``(H, W) int16``, and ``depth_error`` the absolute
+    depth difference, ``(H, W) float32`` (meaningful where ``both_covered``).
+    The verdict (:func:`compute_metrics`), the diff picture
+    (:func:`diff_image`) and the report's cluster boxes all read these.
+    """
+
+    color_error: NDArray[np.int16]
+    depth_error: NDArray[np.float32]
+    coverage_mismatch: NDArray[np.bool_]
+    both_covered: NDArray[np.bool_]
+    differing: NDArray[np.bool_]
+    depth_only: NDArray[np.bool_]
+
+
+def classify(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance) -> PixelClasses:
+    """Classify every pixel: colour or coverage differs, depth alone differs, or neither."""
+    if actual.depth.shape != expected.depth.shape:
+        raise ValueError(f"image sizes differ: {actual.size} against {expected.size}")
+    color_error = _largest_channel(
+        np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16))
+    )
     covered_a, covered_b = actual.depth > 0, expected.depth > 0
     coverage = covered_a != covered_b
-    differing = (color_error > color_threshold) | coverage
     both = covered_a & covered_b
-    depth_error = float(np.abs(actual.depth - expected.depth)[both].max(initial=0.0))
+    depth_error = np.abs(actual.depth - expected.depth)
+    differing = (color_error > tolerance.color_threshold) | coverage
+    depth_only = both & (depth_error > tolerance.max_depth_error) & ~differing
+    return PixelClasses(
+        color_error=color_error,
+        depth_error=depth_error,
+        coverage_mismatch=coverage,
+        both_covered=both,
+        differing=differing,
+        depth_only=depth_only,
+    )
+
+
+def compute_metrics(
+    actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
+) -> Metrics:
+    """All metrics of ``actual`` against ``expected``; SSIM and PSNR come from scikit-image."""
+    classes = classify(actual, expected, tolerance)
+    difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
     squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
     box = changed_box(expected.color, actual.color)
     psnr = peak_signal_noise_ratio_where_changed(expected.color, actual.color, box)
     ssim = structural_similarity_where_changed(expected.color, actual.color, box)
     return Metrics(
-        differing_pixels=int(differing.sum()),
-        differing_fraction=float(differing.mean()),
-        coverage_mismatch=int(coverage.sum()),
-        max_color_error=int(color_error.max()),
+        differing_pixels=int(classes.differing.sum()),
+        differing_fraction=float(classes.differing.mean()),
+        coverage_mismatch=int(classes.coverage_mismatch.sum()),
+        max_color_error=int(classes.color_error.max()),
         rms=math.sqrt(squares / difference.size),
         psnr=psnr,
         ssim=ssim,
-        max_depth_error=depth_error,
+        max_depth_error=float(classes.depth_error[classes.both_covered].max(initial=0.0)),
     )
 
 
@@ -215,20 +261,15 @@ def structural_similarity_where_changed(
 def diff_image(
     actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
 ) -> NDArray[np.uint8]:
-    """A picture of where two frames differ, ``(H, W, 3) uint8``.
+    """A picture of where two frames differ, ``(H, W, 3) uint8``, from :func:`classify`.
 
     The expected frame is shown dimmed and grey; pixels that differ in
     colour or coverage are magenta, and pixels whose depth alone is out of
     tolerance are cyan.
     """
+    classes = classify(actual, expected, tolerance)
     grey = expected.color.astype(np.float32).mean(axis=-1) * 0.35
     picture = np.repeat(grey[..., None], 3, axis=-1).astype(np.uint8)
-    color_error = _largest_channel(
-        np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16))
-    )
-    coverage = (actual.depth > 0) != (expected.depth > 0)
-    both = (actual.depth > 0) & (expected.depth > 0)
-    depth_only = both & (np.abs(actual.depth - expected.depth) > tolerance.max_depth_error)
-    picture[depth_only] = (0, 255, 255)
-    picture[(color_error > tolerance.color_threshold) | coverage] = (255, 0, 255)
+    picture[classes.depth_only] = (0, 255, 255)
+    picture[classes.differing] = (255, 0, 255)
     return picture

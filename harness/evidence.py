@@ -13,7 +13,7 @@ from pathlib import Path
 from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
 from harness.image import RenderedImage
-from harness.images import write_png
+from harness.image_files import write_png
 from harness.results import Evidence
 
 MARKER = ".harness-output"

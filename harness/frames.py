@@ -2,23 +2,26 @@
 
 A frame holds representation-neutral inputs (a :class:`~harness.rotations.AxisAngle`
 or :class:`~harness.rotations.Euler`, a pivot, keyframes and t).  Its
-:meth:`poses` builds one ``4×4`` cube pose per representation, each on its
+:meth:`transforms` builds one ``4×4`` cube transform per representation, each on its
 own path; the first representation is the frame's *primary* one, which is
-compared with the golden image.  Every pose rotates about ``pivot``.
+compared with the golden image.  Every transform rotates about ``pivot``.
+
+Words: a *frame kind* such as :class:`Pose` is what a scene declares; a
+*transform* is the ``4×4`` homogeneous matrix that places the cube.
 
 =============  ===================================================================
-kind           representations (primary first) and how each pose is built
+kind           representations (primary first) and how each transform is built
 =============  ===================================================================
 Pose           ``quaternion``: ``rotation_about(q, pivot)``;
-               ``matrix``: ``about_pivot(R, pivot)``, R from harness.matrices;
-               ``euler``: q's Euler angles (``to_euler``, ZXY) rebuilt by ``euler_matrix``;
+               ``matrix``: ``rotation_about(R, pivot)``, R from harness.matrices;
+               ``euler``: q's Euler angles (``to_euler``, ZXY) rebuilt by ``matrix_from_euler``;
                ``axis_angle``: q's axis and angle (``to_axis_angle``) rebuilt by Rodrigues
 DoubleCover    ``q``, ``minus_q`` (−q, the same orientation), ``matrix``
 Interpolated   ``slerp``, ``matrix_slerp``, ``nlerp``, ``matrix_lerp``, ``basis_slerp``
-Composed       ``product`` (q2·q1), ``sequential`` (pose of q1, then pose of q2),
+Composed       ``product`` (q2·q1), ``sequential`` (transform of q1, then of q2),
                ``matrix`` (R2·R1)
-Difference     ``direct`` (the end orientation b), ``difference`` (pose of a, then
-               pose of b·a⁻¹), ``matrix`` (pose of Ra, then pose of Rb·Raᵀ)
+Difference     ``direct`` (the end orientation b), ``difference`` (transform of a,
+               then of b·a⁻¹), ``matrix`` (transform of Ra, then of Rb·Raᵀ)
 =============  ===================================================================
 """
 
@@ -28,13 +31,13 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from harness import matrices
-from harness._arrays import FloatArray, as_floats
+from harness._arrays import as_floats
 from harness.quaternion import difference, nlerp, rotation_about, slerp
 from harness.rotations import Rotation
+from harness.types import FloatArray, Vector
 
 __all__ = ["Composed", "Difference", "DoubleCover", "Frame", "Interpolated", "Pose"]
 
-Vector = tuple[float, float, float]
 ORIGIN: Vector = (0.0, 0.0, 0.0)
 
 
@@ -47,15 +50,17 @@ class Pose:
     pivot: Vector = ORIGIN
     representations: ClassVar[tuple[str, ...]] = ("quaternion", "matrix", "euler", "axis_angle")
 
-    def poses(self) -> dict[str, FloatArray]:
+    def transforms(self) -> dict[str, FloatArray]:
         q = self.rotation.quaternion()
         x, y, z = q.to_euler()
         axis, angle = q.to_axis_angle()
         return {
             "quaternion": rotation_about(q, self.pivot),
-            "matrix": matrices.about_pivot(self.rotation.matrix(), self.pivot),
-            "euler": matrices.about_pivot(matrices.euler_matrix(x, y, z), self.pivot),
-            "axis_angle": matrices.about_pivot(matrices.axis_angle_matrix(axis, angle), self.pivot),
+            "matrix": matrices.rotation_about(self.rotation.matrix(), self.pivot),
+            "euler": matrices.rotation_about(matrices.matrix_from_euler(x, y, z), self.pivot),
+            "axis_angle": matrices.rotation_about(
+                matrices.matrix_from_axis_angle(axis, angle), self.pivot
+            ),
         }
 
     def inputs(self) -> dict[str, Any]:
@@ -71,12 +76,12 @@ class DoubleCover:
     pivot: Vector = ORIGIN
     representations: ClassVar[tuple[str, ...]] = ("q", "minus_q", "matrix")
 
-    def poses(self) -> dict[str, FloatArray]:
+    def transforms(self) -> dict[str, FloatArray]:
         q = self.rotation.quaternion()
         return {
             "q": rotation_about(q, self.pivot),
             "minus_q": rotation_about(-q, self.pivot),
-            "matrix": matrices.about_pivot(self.rotation.matrix(), self.pivot),
+            "matrix": matrices.rotation_about(self.rotation.matrix(), self.pivot),
         }
 
     def inputs(self) -> dict[str, Any]:
@@ -100,11 +105,11 @@ class Interpolated:
         "basis_slerp",
     )
 
-    def poses(self) -> dict[str, FloatArray]:
+    def transforms(self) -> dict[str, FloatArray]:
         t = float(as_floats(self.t, "t"))
         a, b = self.start.quaternion(), self.end.quaternion()
         ra, rb = self.start.matrix(), self.end.matrix()
-        about = matrices.about_pivot
+        about = matrices.rotation_about
         return {
             "slerp": rotation_about(slerp(a, b, t), self.pivot),
             "matrix_slerp": about(matrices.matrix_slerp(ra, rb, t), self.pivot),
@@ -133,13 +138,13 @@ class Composed:
     pivot: Vector = ORIGIN
     representations: ClassVar[tuple[str, ...]] = ("product", "sequential", "matrix")
 
-    def poses(self) -> dict[str, FloatArray]:
+    def transforms(self) -> dict[str, FloatArray]:
         q1, q2 = self.first.quaternion(), self.then.quaternion()
         r1, r2 = self.first.matrix(), self.then.matrix()
         return {
             "product": rotation_about(q2 * q1, self.pivot),
             "sequential": rotation_about(q2, self.pivot) @ rotation_about(q1, self.pivot),
-            "matrix": matrices.about_pivot(r2 @ r1, self.pivot),
+            "matrix": matrices.rotation_about(r2 @ r1, self.pivot),
         }
 
     def inputs(self) -> dict[str, Any]:
@@ -161,10 +166,10 @@ class Difference:
     pivot: Vector = ORIGIN
     representations: ClassVar[tuple[str, ...]] = ("direct", "difference", "matrix")
 
-    def poses(self) -> dict[str, FloatArray]:
+    def transforms(self) -> dict[str, FloatArray]:
         a, b = self.start.quaternion(), self.end.quaternion()
         ra, rb = self.start.matrix(), self.end.matrix()
-        about = matrices.about_pivot
+        about = matrices.rotation_about
         return {
             "direct": rotation_about(b, self.pivot),
             "difference": rotation_about(difference(a, b), self.pivot)

@@ -18,21 +18,30 @@ import hashlib
 import json
 import os
 from dataclasses import asdict, dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+from harness.atomic import write_text_atomically
 from harness.compare import Tolerance
 from harness.errors import GoldenError, ImageFileError, SceneError
 from harness.image import RenderedImage
-from harness.images import read_exr, read_png, write_exr, write_png
+from harness.image_files import read_exr, read_png, write_exr, write_png
 from harness.names import check_name
 from harness.provenance import Provenance
-from harness.results import UpdateCounts
 
 MANIFEST = "manifest.json"
 MANIFEST_SCHEMA = 1
 COLOR_SUFFIX = ".png"
 DEPTH_SUFFIX = ".depth.exr"
+
+
+class UpdateOutcome(StrEnum):
+    """What :meth:`SceneUpdate.add` did with a frame's golden."""
+
+    ADDED = "added"
+    CHANGED = "changed"
+    UNCHANGED = "unchanged"
 
 
 @dataclass(frozen=True)
@@ -159,16 +168,16 @@ class SceneUpdate:
                 leftover.unlink()
         self.entries: dict[str, ManifestEntry] = {}
         self.staged: list[tuple[Path, Path]] = []
-        self.counts = UpdateCounts()
+        self.outcomes: dict[str, UpdateOutcome] = {}
 
-    def add(self, frame: str, image: RenderedImage, inputs: dict[str, Any]) -> str:
-        """Stage ``frame``; returns ``"added"``, ``"changed"`` or ``"unchanged"``."""
+    def add(self, frame: str, image: RenderedImage, inputs: dict[str, Any]) -> UpdateOutcome:
+        """Stage ``frame``; say whether its golden is added, changed or unchanged."""
         paths = self.store.paths(self.scene, frame)
         old = self.old.frames.get(frame) if self.old else None
         if old is not None and self.store.fast_match(self.old, self.scene, frame, image):
             self.entries[frame] = old
-            self.counts += UpdateCounts(unchanged=1)
-            return "unchanged"
+            self.outcomes[frame] = UpdateOutcome.UNCHANGED
+            return UpdateOutcome.UNCHANGED
         self.folder.mkdir(parents=True, exist_ok=True)
         staged_color, staged_depth = _staged(paths.color), _staged(paths.depth)
         metadata = {
@@ -187,13 +196,13 @@ class SceneUpdate:
             exr_sha256=_written_sha256(staged_depth),
             inputs=inputs,
         )
-        existed = paths.color.exists()
-        self.counts += UpdateCounts(changed=1) if existed else UpdateCounts(added=1)
-        return "changed" if existed else "added"
+        outcome = UpdateOutcome.CHANGED if paths.color.exists() else UpdateOutcome.ADDED
+        self.outcomes[frame] = outcome
+        return outcome
 
-    def commit(self) -> UpdateCounts:
+    def commit(self) -> tuple[str, ...]:
         """Rename the staged files into place, delete goldens of frames that are gone, and
-        write the manifest last."""
+        write the manifest last; returns the frames whose goldens were removed."""
         for staged, final in self.staged:
             os.replace(staged, final)
         self.staged = []
@@ -208,9 +217,8 @@ class SceneUpdate:
         )
         text, path = manifest.to_json(), self.folder / MANIFEST
         if not path.exists() or path.read_text(encoding="utf-8") != text:
-            _atomic_write(path, text)
-        self.counts += UpdateCounts(removed=removed)
-        return self.counts
+            write_text_atomically(path, text)
+        return removed
 
     def discard(self) -> None:
         """Remove whatever was staged; the goldens stay as they were."""
@@ -221,9 +229,9 @@ class SceneUpdate:
             self.folder.rmdir()
 
     def _changed(self) -> bool:
-        return self.counts.added + self.counts.changed > 0
+        return any(o != UpdateOutcome.UNCHANGED for o in self.outcomes.values())
 
-    def _remove_stale(self) -> int:
+    def _remove_stale(self) -> tuple[str, ...]:
         names: set[str] = set()
         for path in self.folder.iterdir():
             for suffix in (DEPTH_SUFFIX, COLOR_SUFFIX):
@@ -233,10 +241,10 @@ class SceneUpdate:
                         path.unlink()
                         names.add(frame)
                     break
-        return len(names)
+        return tuple(sorted(names))
 
 
-def remove_scene(store: GoldenStore, scene: str) -> int:
+def remove_scene(store: GoldenStore, scene: str) -> tuple[str, ...]:
     """Delete a whole scene's goldens (its script is gone); returns the frames removed."""
     folder = store.scene_dir(scene)
     frames = {p.name[: -len(COLOR_SUFFIX)] for p in folder.glob(f"*{COLOR_SUFFIX}")}
@@ -244,7 +252,7 @@ def remove_scene(store: GoldenStore, scene: str) -> int:
         if path.is_file():
             path.unlink()
     folder.rmdir()
-    return len(frames)
+    return tuple(sorted(frames))
 
 
 def golden_scenes(store: GoldenStore) -> list[str]:
@@ -274,9 +282,3 @@ def _staged(path: Path) -> Path:
     It keeps the extension, which is how OpenImageIO picks the format.
     """
     return path.with_name(f".staged-{path.name}")
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    temporary = _staged(path)
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)

@@ -45,6 +45,14 @@ class Suite:
     def names(self) -> list[str]:
         return [loaded.scene.name for loaded in self.scenes]
 
+    def get(self, name: str) -> LoadedScene | None:
+        """The loaded scene called ``name``, if there is one."""
+        return next((s for s in self.scenes if s.scene.name == name), None)
+
+    def failure(self, name: str) -> LoadFailure | None:
+        """The load failure of the script that would have been scene ``name``, if any."""
+        return next((f for f in self.failures if f.name == name), None)
+
 
 def load_suite(folder: Path) -> Suite:
     """Load every ``*.py`` in ``folder`` not starting with ``_``, sorted by file name."""

@@ -17,7 +17,6 @@ from numpy.typing import ArrayLike
 
 from harness._arrays import (
     ROTATION_ATOL,
-    FloatArray,
     as_floats,
     broadcast_shape,
     euler_axes,
@@ -25,21 +24,24 @@ from harness._arrays import (
     rotation_matrices,
     unit_vectors,
 )
+from harness.types import FloatArray
 
 __all__ = [
-    "about_pivot",
     "axis_angle_from_matrix",
-    "axis_angle_matrix",
     "basis_slerp",
-    "euler_matrix",
     "gram_schmidt",
+    "matrix_from_axis_angle",
+    "matrix_from_euler",
     "matrix_lerp",
     "matrix_slerp",
+    "rotation_about",
     "translation",
 ]
 
 
-def axis_angle_matrix(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False) -> FloatArray:
+def matrix_from_axis_angle(
+    axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False
+) -> FloatArray:
     """Rodrigues' formula R = I + sin θ·K + (1 − cos θ)·K², K the cross-product matrix of n.
 
     ``axis`` ``(..., 3)`` need not be unit; zero length raises.  Returns ``(..., 3, 3)``.
@@ -57,7 +59,7 @@ def axis_angle_matrix(axis: ArrayLike, angle: ArrayLike, *, degrees: bool = Fals
     return np.asarray(np.eye(3) + sin * k + versine * (k @ k))
 
 
-def euler_matrix(
+def matrix_from_euler(
     x: ArrayLike, y: ArrayLike, z: ArrayLike, order: str = "ZXY", *, degrees: bool = True
 ) -> FloatArray:
     """Compose three elementary rotations about the fixed axes, applied in ``order``.
@@ -82,7 +84,7 @@ def translation(offset: ArrayLike) -> FloatArray:
     return m
 
 
-def about_pivot(rotation: ArrayLike, pivot: ArrayLike) -> FloatArray:
+def rotation_about(rotation: ArrayLike, pivot: ArrayLike) -> FloatArray:
     """T(r)·R·T(−r): rotate by ``rotation`` about the point ``pivot`` r; shape ``(..., 4, 4)``."""
     r3 = rotation_matrices(rotation, "rotation")
     r = as_floats(pivot, "pivot", trailing=(3,))
@@ -131,7 +133,7 @@ def matrix_slerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:
     tt = as_floats(t, "t")
     relative = np.swapaxes(a, -1, -2) @ b
     axis, angle = axis_angle_from_matrix(relative)
-    return np.asarray(a @ axis_angle_matrix(axis, tt * angle))
+    return np.asarray(a @ matrix_from_axis_angle(axis, tt * angle))
 
 
 def gram_schmidt(matrix: ArrayLike) -> FloatArray:
@@ -199,3 +201,10 @@ def _elementary(axis: int, angle: FloatArray) -> FloatArray:
     m[..., a, a], m[..., b, b] = c, c
     m[..., a, b], m[..., b, a] = (-s, s) if axis != 1 else (s, -s)
     return m
+
+
+# The names the matrix path first had (issue #2); kept so that code written
+# against them still runs.  New code uses the ``matrix_from_*`` names.
+axis_angle_matrix = matrix_from_axis_angle
+euler_matrix = matrix_from_euler
+about_pivot = rotation_about

@@ -25,6 +25,7 @@ from harness.backend import BACKENDS, default_backend
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
 from harness.loader import Suite, load_suite
+from harness.render import shared_renderer
 from harness.results import FAILING, CheckResult, FrameResult, SceneResult
 from harness.runner import check_scene
 
@@ -97,21 +98,23 @@ class _Session:
         self.results: dict[str, SceneResult] = {}
 
     def outcome(self, scene: str, frame: str) -> FrameOutcome:
-        failure = next((f for f in self.suite.failures if f.name == scene), None)
+        failure = self.suite.failure(scene)
         if failure is not None:
             return FrameOutcome(frame=None, checks=(), error=failure.message)
+        loaded = self.suite.get(scene)
+        if loaded is None:
+            return FrameOutcome(frame=None, checks=(), error=f"unknown scene {scene!r}")
         if scene not in self.results:
-            loaded = next(s for s in self.suite.scenes if s.scene.name == scene)
             self.results[scene] = check_scene(
-                loaded.scene, loaded.script, self.store, self.backend, self.evidence
+                loaded.scene,
+                loaded.script,
+                self.store,
+                shared_renderer(self.backend),
+                self.evidence,
             )
         result = self.results[scene]
         mine = next(f for f in result.frames if f.frame == frame)
-        checks = tuple(
-            c
-            for c in result.checks
-            if frame in (c.first.partition(":")[0], c.second.partition(":")[0])
-        )
+        checks = tuple(c for c in result.checks if frame in c.frames)
         return FrameOutcome(frame=mine, checks=checks)
 
 

@@ -36,7 +36,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from harness._arrays import (
-    FloatArray,
     as_floats,
     blockwise,
     broadcast_shape,
@@ -46,6 +45,7 @@ from harness._arrays import (
     scaled_to_unit,
     unit_vectors,
 )
+from harness.types import FloatArray
 
 __all__ = [
     "GIMBAL_LOCK_EPS",

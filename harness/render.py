@@ -1,65 +1,166 @@
-"""Headless rendering through pyrender: one renderer per process and size, reused.
+"""Headless rendering through pyrender, and frames rendered from every representation.
 
-:func:`renderer` hands out the process's renderer for a size and backend.  A
-renderer is never deleted while the process runs: EGL's ``delete()``
-terminates the display that every EGL renderer in the process shares.  Work
-spread over processes must *spawn* them: a fork()ed child of a process that
-has made an llvmpipe context hangs.
+:class:`Renderer` is what the runner needs of a renderer: an image of the
+stage for a cube transform, and the provenance of those pixels.  The runner
+is handed one, so its logic runs without OpenGL against a fake in tests,
+and each parallel worker hands it its own.
+
+:class:`PyrenderRenderer` is the real one: OSMesa or EGL through pyrender,
+with one off-screen context per image size.  :func:`shared_renderer` gives
+the process's renderer for a backend; only the edges (the CLI, the pytest
+plugin, a worker process) call it.  A renderer is never deleted while the
+process runs: EGL's ``delete()`` terminates the display that every EGL
+renderer in the process shares.  Work spread over processes must *spawn*
+them: a fork()ed child of a process that has made an llvmpipe context hangs.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-from typing import Any
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from harness._arrays import FloatArray
 from harness.backend import select_backend
 from harness.errors import RendererUnavailable
 from harness.image import RenderedImage
 from harness.provenance import Provenance, collect_provenance
-from harness.stage import Stage
+from harness.types import FloatArray, Vector
+
+if TYPE_CHECKING:
+    from harness.frames import Frame
+    from harness.scene import Scene
+
+Size = tuple[int, int]  # (width, height)
 
 
-class Renderer:
-    """Renders the :class:`~harness.stage.Stage` at one size with one backend."""
+class Renderer(Protocol):
+    """Renders the :class:`~harness.stage.Stage` with the cube placed by a ``4×4`` transform."""
 
-    def __init__(self, width: int, height: int, backend: str) -> None:
+    @property
+    def backend(self) -> str:
+        """The OpenGL platform, ``osmesa`` or ``egl``."""
+        ...
+
+    @property
+    def provenance(self) -> Provenance:
+        """Where this renderer's pixels come from."""
+        ...
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        """Colour and depth of the stage at ``size`` ``(width, height)``."""
+        ...
+
+
+class PyrenderRenderer:
+    """The stage rendered by pyrender on ``backend``, one off-screen context per size."""
+
+    def __init__(self, backend: str) -> None:
         select_backend(backend)
-        try:
-            import pyrender
-
-            _key_contexts_by_address()
-
-            self._offscreen: Any = pyrender.OffscreenRenderer(width, height)
-        except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
-            raise RendererUnavailable(_explain(backend, exc)) from None
-        self.width, self.height, self.backend = width, height, backend
-        self.stage = Stage()
+        self._backend = backend
+        self._targets: dict[Size, _Target] = {}
         self._provenance: Provenance | None = None
 
-    def render(self, cube_pose: FloatArray, pivot: tuple[float, float, float]) -> RenderedImage:
-        """Colour ``(H, W, 3) uint8`` and depth ``(H, W) float32`` of the cube at ``cube_pose``."""
-        self.stage.place(cube_pose, pivot)
-        color, depth = self._offscreen.render(self.stage.scene)
+    @property
+    def backend(self) -> str:
+        return self._backend
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        target = self._target(size)
+        target.stage.place(transform, pivot)
+        color, depth = target.offscreen.render(target.stage.scene)
         # pyrender hands back views flipped to top-down rows; kept as views, not copied.
         return RenderedImage(color=color[..., :3].astype(np.uint8, copy=False), depth=depth)
 
     @property
     def provenance(self) -> Provenance:
-        """Where these pixels came from; read from the live GL context once."""
+        """Read from a live GL context once."""
         if self._provenance is None:
-            self._offscreen._platform.make_current()
-            self._provenance = collect_provenance(self.backend)
+            target = next(iter(self._targets.values()), None) or self._target((16, 16))
+            target.offscreen._platform.make_current()
+            self._provenance = collect_provenance(self._backend)
         return self._provenance
+
+    def _target(self, size: Size) -> _Target:
+        target = self._targets.get(size)
+        if target is None:
+            target = self._targets[size] = _Target.make(size, self._backend)
+        return target
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Target:
+    """One off-screen context and the stage built in it (pyrender meshes belong to one context)."""
+
+    offscreen: Any
+    stage: Any
+
+    @classmethod
+    def make(cls, size: Size, backend: str) -> _Target:
+        width, height = size
+        try:
+            import pyrender
+
+            from harness.stage import Stage
+
+            _key_contexts_by_address()
+            offscreen = pyrender.OffscreenRenderer(width, height)
+        except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
+            raise RendererUnavailable(_explain(backend, exc)) from None
+        return cls(offscreen=offscreen, stage=Stage())
 
 
 @functools.cache
-def renderer(width: int, height: int, backend: str) -> Renderer:
-    """The process's renderer for ``width × height`` on ``backend``."""
-    return Renderer(width, height, backend)
+def shared_renderer(backend: str) -> PyrenderRenderer:
+    """The process's renderer for ``backend``: made once, kept, never deleted."""
+    return PyrenderRenderer(backend)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RenderedFrame:
+    """A frame's images and the ``4×4`` transforms they were rendered from, by representation."""
+
+    frame: Frame
+    images: dict[str, RenderedImage]
+    transforms: dict[str, FloatArray] = field(default_factory=dict)
+    error: str = ""
+
+
+def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
+    """Each frame rendered from every representation, or the reason it could not be.
+
+    Anything wrong with a frame's inputs (NaN, a zero axis, a value of the
+    wrong type) is that frame's error; its neighbours still render.
+    """
+    for frame in scene.frames:
+        try:
+            transforms = frame.transforms()
+            for name, transform in transforms.items():
+                if not np.all(np.isfinite(transform)):
+                    raise ValueError(f"representation {name!r} gives a non-finite transform")
+        except Exception as exc:  # the inputs are the script's: any failure is the frame's
+            yield RenderedFrame(
+                frame=frame, images={}, error=f"{scene.name}/{frame.name}: {_reason(exc)}"
+            )
+            continue
+        yield RenderedFrame(
+            frame=frame,
+            images={
+                name: renderer.render(transform, frame.pivot, scene.size)
+                for name, transform in transforms.items()
+            },
+            transforms=transforms,
+        )
+
+
+def _reason(exc: Exception) -> str:
+    """A frame's error: the message of a ValueError as is, anything else with its type."""
+    if isinstance(exc, ValueError | TypeError | ArithmeticError):
+        return str(exc)
+    return f"{type(exc).__name__}: {exc}"
 
 
 def _key_contexts_by_address() -> None:

@@ -1,20 +1,30 @@
 """Typed results of a run, and the machine-readable results file built from them.
 
-Every record is a frozen dataclass; :func:`run_to_json` turns a whole run
-into the JSON document ``check`` writes (``results.json``), which the diff
-report and other tools read.  Paths in it are as given on the command line.
+Every record is a frozen dataclass with typed fields (images are
+:class:`~harness.scene.ImageRef`, expectations :class:`~harness.scene.Expect`,
+update outcomes :class:`~harness.golden.UpdateOutcome`); nothing is a message
+string to be parsed back.  They become strings only when serialised:
+:func:`run_to_json` turns a whole run into the JSON document ``check`` writes
+(``results.json``, a public interface: ``tests/data/results.json`` is its
+golden), and :func:`summary_lines` gives the run's summary, once, for the
+CLI, the pytest plugin and the report.  Paths are as given on the command line.
 """
 
 from __future__ import annotations
 
 import json
+from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
+from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
+from harness.scene import Expect, ImageRef
 
 SCHEMA_VERSION = 1
 
@@ -54,6 +64,7 @@ class FrameResult:
     fast_path: bool = False
     metrics: Metrics | None = None
     evidence: Evidence = field(default_factory=Evidence)
+    update: UpdateOutcome | None = None  # what ``update`` did with the frame's golden
 
     @property
     def label(self) -> str:
@@ -72,9 +83,9 @@ class CheckResult:
     """Two images of a scene compared as the scene declared (agree, differ or measure)."""
 
     scene: str
-    first: str
-    second: str
-    expect: str
+    first: ImageRef
+    second: ImageRef
+    expect: Expect
     status: Status
     tolerance: Tolerance
     message: str = ""
@@ -86,6 +97,11 @@ class CheckResult:
     @property
     def label(self) -> str:
         return f"{self.scene}: {self.first} {self.expect} {self.second}"
+
+    @property
+    def frames(self) -> tuple[str, str]:
+        """The names of the two frames compared (the same name twice within a frame)."""
+        return self.first.frame, self.second.frame
 
     def line(self) -> str:
         """One line for a person: status, the pair, how far apart, why, and the evidence."""
@@ -103,7 +119,7 @@ def _record(result: FrameResult | CheckResult) -> dict[str, Any]:
     values: dict[str, Any] = {}
     for item in fields(result):
         value = getattr(result, item.name)
-        if isinstance(value, Status):
+        if isinstance(value, StrEnum | ImageRef):
             value = str(value)
         elif isinstance(value, Metrics | Tolerance | Evidence):
             value = value.to_dict()
@@ -135,6 +151,16 @@ class UpdateCounts:
     unchanged: int = 0
     removed: int = 0
 
+    @classmethod
+    def of(cls, outcomes: Iterable[UpdateOutcome | None], removed: int = 0) -> UpdateCounts:
+        tally = Counter(outcomes)
+        return cls(
+            added=tally[UpdateOutcome.ADDED],
+            changed=tally[UpdateOutcome.CHANGED],
+            unchanged=tally[UpdateOutcome.UNCHANGED],
+            removed=removed,
+        )
+
     def to_dict(self) -> dict[str, int]:
         return dict(vars(self))
 
@@ -146,23 +172,41 @@ class UpdateCounts:
             removed=self.removed + other.removed,
         )
 
+    def summary(self) -> str:
+        return (
+            f"{self.added} added, {self.changed} changed, {self.unchanged} unchanged, "
+            f"{self.removed} removed"
+        )
+
 
 @dataclass(frozen=True, kw_only=True)
 class SceneResult:
-    """Everything one scene produced; ``error`` is set when the scene could not run at all."""
+    """Everything one scene produced; ``error`` is set when the scene could not run at all.
+
+    For ``update``, ``written`` says whether the scene's goldens were swapped in,
+    and ``removed`` names the frames whose goldens were deleted.
+    """
 
     scene: str
     script: str
     frames: tuple[FrameResult, ...] = ()
     checks: tuple[CheckResult, ...] = ()
     error: str = ""
-    updated: UpdateCounts | None = None
+    written: bool = False
+    removed: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
 
     @property
     def failed(self) -> bool:
         statuses = [f.status for f in self.frames] + [c.status for c in self.checks]
         return bool(self.error) or any(status in FAILING for status in statuses)
+
+    @property
+    def updated(self) -> UpdateCounts | None:
+        """What ``update`` did, ``None`` when the scene's goldens were not written."""
+        if not self.written:
+            return None
+        return UpdateCounts.of((f.update for f in self.frames), removed=len(self.removed))
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -172,6 +216,7 @@ class SceneResult:
             "error": self.error,
             "notes": list(self.notes),
             "updated": None if self.updated is None else self.updated.to_dict(),
+            "removed": list(self.removed),
             "frames": [f.to_dict() for f in self.frames],
             "checks": [c.to_dict() for c in self.checks],
         }
@@ -208,6 +253,26 @@ class RunResult:
         }
 
 
+def summary_lines(run: RunResult) -> list[str]:
+    """The run's closing summary: for ``update`` a line per written scene, then the total."""
+    if run.command == "update":
+        written = [s for s in run.scenes if s.updated is not None]
+        total = sum((s.updated for s in written if s.updated), UpdateCounts())
+        return [
+            *(f"updated {s.scene}: {s.updated.summary()}" for s in written if s.updated),
+            f"update: {total.summary()}; {sum(s.failed for s in run.scenes)} scenes not written",
+        ]
+    counts = run.counts()
+    frames, checks = counts["frames"], counts["checks"]
+    return [
+        f"{run.command}: {sum(frames.values())} frames: {frames['pass']} passed, "
+        f"{frames['fail']} failed, {frames['missing']} missing, {frames['error']} errors; "
+        f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
+        f"{checks['error']} errors, {checks['measured']} measured; "
+        f"{counts['scenes']['error']} scene errors"
+    ]
+
+
 def run_to_json(run: RunResult) -> dict[str, Any]:
     return {
         "schema": SCHEMA_VERSION,
@@ -221,6 +286,4 @@ def run_to_json(run: RunResult) -> dict[str, Any]:
 
 def write_results(run: RunResult, path: Path) -> None:
     """Write ``results.json`` atomically."""
-    temporary = path.with_name(f".{path.name}.tmp")
-    temporary.write_text(json.dumps(run_to_json(run), indent=2) + "\n", encoding="utf-8")
-    temporary.replace(path)
+    write_text_atomically(path, json.dumps(run_to_json(run), indent=2) + "\n")

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from harness import matrices
-from harness._arrays import FloatArray
 from harness.quaternion import Quaternion
+from harness.types import FloatArray
 
 __all__ = ["AxisAngle", "Euler", "Rotation"]
 
@@ -34,7 +34,7 @@ class AxisAngle:
         return Quaternion.from_axis_angle(self.axis, self.angle, degrees=True)
 
     def matrix(self) -> FloatArray:
-        return matrices.axis_angle_matrix(self.axis, self.angle, degrees=True)
+        return matrices.matrix_from_axis_angle(self.axis, self.angle, degrees=True)
 
     def describe(self) -> dict[str, Any]:
         return {"axis_angle": {"axis": list(self.axis), "angle_deg": self.angle}}
@@ -53,7 +53,7 @@ class Euler:
         return Quaternion.from_euler(self.x, self.y, self.z, self.order)
 
     def matrix(self) -> FloatArray:
-        return matrices.euler_matrix(self.x, self.y, self.z, self.order)
+        return matrices.matrix_from_euler(self.x, self.y, self.z, self.order)
 
     def describe(self) -> dict[str, Any]:
         return {"euler_deg": {"x": self.x, "y": self.y, "z": self.z, "order": self.order}}

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from harness import matrices
-from harness._arrays import FloatArray
+from harness.types import FloatArray, Vector
 
 FACE_COLORS = {
     (1, 0, 0): (230, 40, 40),
@@ -74,7 +74,7 @@ class Stage:
             pyrender.DirectionalLight(color=[1.0, 1.0, 1.0], intensity=2.5), pose=light_pose
         )
 
-    def place(self, cube_pose: FloatArray, pivot: tuple[float, float, float]) -> None:
-        """Pose the cube (a ``4×4`` transform) and move the marker to ``pivot``."""
-        self.scene.set_pose(self.cube, pose=cube_pose)
+    def place(self, cube_transform: FloatArray, pivot: Vector) -> None:
+        """Place the cube by a ``4×4`` transform and move the marker to ``pivot``."""
+        self.scene.set_pose(self.cube, pose=cube_transform)
         self.scene.set_pose(self.marker, pose=matrices.translation(pivot))

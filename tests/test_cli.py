@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.images import read_png, write_png
+from harness.image_files import read_png, write_png
 from tests.conftest import Project
 
 
@@ -48,6 +48,7 @@ def test_check_passes_on_the_committed_goldens(
         "metrics",
         "tolerance",
         "evidence",
+        "update",
     }
     assert frame["fast_path"] is True
     assert results["provenance"]["backend"] == "osmesa"

@@ -17,7 +17,7 @@ PIVOT = (0.3, -0.2, 0.4)
 def test_suite_poses_that_must_agree_agree_to_1e12(suite: Suite) -> None:
     for loaded in suite.scenes:
         scene = loaded.scene
-        poses = {f.name: f.poses() for f in scene.frames}
+        poses = {f.name: f.transforms() for f in scene.frames}
         for check in scene.resolved_checks:
             if check.expect != "agree":
                 continue
@@ -37,7 +37,7 @@ def test_suite_poses_that_must_agree_agree_to_1e12(suite: Suite) -> None:
     ],
 )
 def test_every_pose_is_rigid_and_fixes_the_pivot(frame: object) -> None:
-    poses = frame.poses()  # type: ignore[attr-defined]
+    poses = frame.transforms()  # type: ignore[attr-defined]
     assert tuple(poses) == frame.representations  # type: ignore[attr-defined]
     for pose in poses.values():
         rotation = pose[:3, :3]
@@ -46,21 +46,21 @@ def test_every_pose_is_rigid_and_fixes_the_pivot(frame: object) -> None:
 
 
 def test_composition_is_not_commutative() -> None:
-    ab = Composed(name="ab", first=TURN, then=OTHER).poses()["product"]
-    ba = Composed(name="ba", first=OTHER, then=TURN).poses()["product"]
+    ab = Composed(name="ab", first=TURN, then=OTHER).transforms()["product"]
+    ba = Composed(name="ba", first=OTHER, then=TURN).transforms()["product"]
     assert np.abs(ab - ba).max() > 0.1
 
 
 def test_difference_reaches_the_end_orientation() -> None:
-    poses = Difference(name="f", start=TURN, end=OTHER, pivot=PIVOT).poses()
-    direct = Pose(name="p", rotation=OTHER, pivot=PIVOT).poses()["matrix"]
+    poses = Difference(name="f", start=TURN, end=OTHER, pivot=PIVOT).transforms()
+    direct = Pose(name="p", rotation=OTHER, pivot=PIVOT).transforms()["matrix"]
     for pose in poses.values():
         np.testing.assert_allclose(pose, direct, atol=1e-12)
 
 
 def test_lerps_drift_mid_way_and_meet_at_the_ends() -> None:
     for t, expect_drift in ((0.0, False), (0.3, True), (1.0, False)):
-        poses = Interpolated(name="i", start=TURN, end=OTHER, t=t).poses()
+        poses = Interpolated(name="i", start=TURN, end=OTHER, t=t).transforms()
         for name in ("matrix_lerp", "basis_slerp"):
             drift = np.abs(poses[name] - poses["slerp"]).max()
             assert (drift > 1e-3) == expect_drift, (t, name, drift)
@@ -69,8 +69,8 @@ def test_lerps_drift_mid_way_and_meet_at_the_ends() -> None:
 def test_bad_inputs_raise_when_the_pose_is_built_not_when_declared() -> None:
     frame = Pose(name="z", rotation=AxisAngle(axis=(0, 0, 0), angle=10))  # declaring is fine
     with pytest.raises(ValueError, match="axis"):
-        frame.poses()
+        frame.transforms()
     with pytest.raises(ValueError, match="finite"):
-        Pose(name="n", rotation=Euler(x=float("nan"), y=0, z=0)).poses()
+        Pose(name="n", rotation=Euler(x=float("nan"), y=0, z=0)).transforms()
     with pytest.raises(ValueError, match="t"):
-        Interpolated(name="i", start=TURN, end=OTHER, t=float("inf")).poses()
+        Interpolated(name="i", start=TURN, end=OTHER, t=float("inf")).transforms()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 
 from harness.compare import Tolerance
 from harness.errors import GoldenError
-from harness.golden import MANIFEST, GoldenStore, SceneUpdate
+from harness.golden import MANIFEST, GoldenStore, SceneUpdate, UpdateOutcome
 from harness.image import RenderedImage
 from harness.provenance import Provenance
 
@@ -28,12 +29,18 @@ def image(seed: int) -> RenderedImage:
     )
 
 
-def write(store: GoldenStore, frames: dict[str, int]) -> SceneUpdate:
+@dataclass(frozen=True)
+class Written:
+    outcomes: dict[str, UpdateOutcome]
+    removed: tuple[str, ...]
+
+
+def write(store: GoldenStore, frames: dict[str, int]) -> Written:
     update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
-    for name, seed in frames.items():
-        update.add(name, image(seed), {"seed": seed})
-    update.commit()
-    return update
+    outcomes = {
+        name: update.add(name, image(seed), {"seed": seed}) for name, seed in frames.items()
+    }
+    return Written(outcomes=outcomes, removed=update.commit())
 
 
 @pytest.mark.parametrize("bad", ["../up", "a/b", "a\\b", "", ".hidden", "Spin", "x" * 65, "a b"])
@@ -100,7 +107,7 @@ def test_unchanged_frames_are_not_rewritten(tmp_path: Path) -> None:
     png = store.paths("scene", "a").color
     stamp = png.stat().st_mtime_ns
     update = write(store, {"a": 1, "b": 3})
-    assert (update.counts.unchanged, update.counts.changed) == (1, 1)
+    assert update.outcomes == {"a": UpdateOutcome.UNCHANGED, "b": UpdateOutcome.CHANGED}
     assert png.stat().st_mtime_ns == stamp
 
 
@@ -108,7 +115,7 @@ def test_removed_frames_lose_their_goldens(tmp_path: Path) -> None:
     store = GoldenStore(tmp_path)
     write(store, {"a": 1, "b": 2})
     update = write(store, {"a": 1})
-    assert update.counts.removed == 1
+    assert update.removed == ("b",)
     assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == [
         "a.depth.exr",
         "a.png",

@@ -12,19 +12,19 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from harness import matrices
+from harness import matrices, quaternion
 from harness.matrices import (
-    about_pivot,
     axis_angle_from_matrix,
-    axis_angle_matrix,
     basis_slerp,
-    euler_matrix,
     gram_schmidt,
+    matrix_from_axis_angle,
+    matrix_from_euler,
     matrix_lerp,
     matrix_slerp,
+    rotation_about,
     translation,
 )
-from harness.quaternion import Quaternion, nlerp, rotation_about, slerp
+from harness.quaternion import Quaternion, nlerp, slerp
 from tests.strategies import angles, axes, degrees, points, random_unit, unit_quaternions
 
 TOL = 1e-12
@@ -43,7 +43,7 @@ def test_matrix_path_never_imports_the_quaternion_path() -> None:
 # ------------------------------------------------------------- elementary
 @given(axes, angles)
 def test_rodrigues_matches_scipy_trimesh_and_quaternion(axis: np.ndarray, angle: float) -> None:
-    r = axis_angle_matrix(axis, angle)
+    r = matrix_from_axis_angle(axis, angle)
     unit = axis / np.linalg.norm(axis)
     np.testing.assert_allclose(r, Rotation.from_rotvec(unit * angle).as_matrix(), atol=TOL)
     np.testing.assert_allclose(r, tt.rotation_matrix(angle, axis)[:3, :3], atol=TOL)
@@ -51,7 +51,7 @@ def test_rodrigues_matches_scipy_trimesh_and_quaternion(axis: np.ndarray, angle:
 
 
 def test_rodrigues_in_degrees_and_broadcasting() -> None:
-    r = axis_angle_matrix([0, 0, 1], [0.0, 90.0, 180.0], degrees=True)
+    r = matrix_from_axis_angle([0, 0, 1], [0.0, 90.0, 180.0], degrees=True)
     assert r.shape == (3, 3, 3)
     np.testing.assert_allclose(r[1] @ [1, 0, 0], [0, 1, 0], atol=TOL)
     np.testing.assert_allclose(r[2] @ [1, 0, 0], [-1, 0, 0], atol=TOL)
@@ -64,7 +64,7 @@ def test_euler_matrix_matches_scipy_and_quaternion(
 ) -> None:
     by_axis = {"X": x, "Y": y, "Z": z}
     expected = Rotation.from_euler(order.lower(), [by_axis[a] for a in order], degrees=True)
-    r = euler_matrix(x, y, z, order)
+    r = matrix_from_euler(x, y, z, order)
     np.testing.assert_allclose(r, expected.as_matrix(), atol=TOL)
     np.testing.assert_allclose(r, Quaternion.from_euler(x, y, z, order).to_matrix(), atol=TOL)
 
@@ -72,11 +72,11 @@ def test_euler_matrix_matches_scipy_and_quaternion(
 def test_euler_matrix_default_is_ry_rx_rz() -> None:
     x, y, z = 10.0, 20.0, 30.0
     expected = (
-        axis_angle_matrix([0, 1, 0], y, degrees=True)
-        @ axis_angle_matrix([1, 0, 0], x, degrees=True)
-        @ axis_angle_matrix([0, 0, 1], z, degrees=True)
+        matrix_from_axis_angle([0, 1, 0], y, degrees=True)
+        @ matrix_from_axis_angle([1, 0, 0], x, degrees=True)
+        @ matrix_from_axis_angle([0, 0, 1], z, degrees=True)
     )
-    np.testing.assert_allclose(euler_matrix(x, y, z), expected, atol=TOL)
+    np.testing.assert_allclose(matrix_from_euler(x, y, z), expected, atol=TOL)
 
 
 def test_euler_matrix_matches_trimesh_static_axes() -> None:
@@ -84,7 +84,9 @@ def test_euler_matrix_matches_trimesh_static_axes() -> None:
     rng = np.random.default_rng(1)
     for x, y, z in rng.uniform(-np.pi, np.pi, size=(50, 3)):
         expected = tt.euler_matrix(x, y, z, "sxyz")[:3, :3]
-        np.testing.assert_allclose(euler_matrix(x, y, z, "XYZ", degrees=False), expected, atol=TOL)
+        np.testing.assert_allclose(
+            matrix_from_euler(x, y, z, "XYZ", degrees=False), expected, atol=TOL
+        )
 
 
 # ------------------------------------------------------------------ pivots
@@ -95,9 +97,9 @@ def test_translation_moves_points() -> None:
 
 
 @given(unit_quaternions(), points)
-def test_about_pivot_matches_rotation_about(q: Quaternion, pivot: np.ndarray) -> None:
-    m = about_pivot(q.to_matrix(), pivot)
-    np.testing.assert_allclose(m, rotation_about(q, pivot), atol=1e-11)
+def test_rotation_about_matches_the_quaternion_path(q: Quaternion, pivot: np.ndarray) -> None:
+    m = rotation_about(q.to_matrix(), pivot)
+    np.testing.assert_allclose(m, quaternion.rotation_about(q, pivot), atol=1e-11)
     np.testing.assert_allclose(m @ np.append(pivot, 1), np.append(pivot, 1), atol=1e-11)
 
 
@@ -107,27 +109,29 @@ def test_about_pivot_matches_trimesh_rotation_with_point() -> None:
         axis, angle, pivot = rng.normal(size=3), rng.uniform(-np.pi, np.pi), rng.normal(size=3)
         expected = tt.rotation_matrix(angle, axis, point=pivot)
         np.testing.assert_allclose(
-            about_pivot(axis_angle_matrix(axis, angle), pivot), expected, atol=TOL
+            rotation_about(matrix_from_axis_angle(axis, angle), pivot), expected, atol=TOL
         )
 
 
 # --------------------------------------------------------------------- log
 @given(axes, st.floats(0.0, np.pi))
 def test_log_inverts_rodrigues(axis: np.ndarray, angle: float) -> None:
-    found_axis, found_angle = axis_angle_from_matrix(axis_angle_matrix(axis, angle))
+    found_axis, found_angle = axis_angle_from_matrix(matrix_from_axis_angle(axis, angle))
     np.testing.assert_allclose(found_angle, angle, atol=1e-12)
     np.testing.assert_allclose(
-        axis_angle_matrix(found_axis, found_angle), axis_angle_matrix(axis, angle), atol=TOL
+        matrix_from_axis_angle(found_axis, found_angle),
+        matrix_from_axis_angle(axis, angle),
+        atol=TOL,
     )
 
 
 @pytest.mark.parametrize("angle", [0.0, 1e-12, 1e-6, np.pi / 2, np.pi - 1e-6, np.pi - 1e-12, np.pi])
 def test_log_is_accurate_at_zero_and_half_turn(angle: float) -> None:
     axis = np.random.default_rng(3).normal(size=(300, 3))
-    r = axis_angle_matrix(axis, angle)
+    r = matrix_from_axis_angle(axis, angle)
     found_axis, found_angle = axis_angle_from_matrix(r)
     np.testing.assert_allclose(found_angle, angle, atol=1e-12)
-    np.testing.assert_allclose(axis_angle_matrix(found_axis, found_angle), r, atol=TOL)
+    np.testing.assert_allclose(matrix_from_axis_angle(found_axis, found_angle), r, atol=TOL)
     expected = Rotation.from_matrix(r).magnitude()
     np.testing.assert_allclose(found_angle, expected, atol=1e-9)
 
@@ -198,14 +202,14 @@ def test_nlerp_is_not_matrix_lerp() -> None:
 @pytest.mark.parametrize(
     ("call", "message"),
     [
-        (lambda: axis_angle_matrix([0, 0, 0], 1.0), "axis"),
-        (lambda: axis_angle_matrix([1, 0, np.nan], 1.0), "axis.*finite"),
-        (lambda: axis_angle_matrix([1, 0], 1.0), "axis.*shape"),
-        (lambda: euler_matrix(0, 0, 0, "XXY"), "order"),
-        (lambda: euler_matrix(np.inf, 0, 0), "x"),
+        (lambda: matrix_from_axis_angle([0, 0, 0], 1.0), "axis"),
+        (lambda: matrix_from_axis_angle([1, 0, np.nan], 1.0), "axis.*finite"),
+        (lambda: matrix_from_axis_angle([1, 0], 1.0), "axis.*shape"),
+        (lambda: matrix_from_euler(0, 0, 0, "XXY"), "order"),
+        (lambda: matrix_from_euler(np.inf, 0, 0), "x"),
         (lambda: translation([1, 2]), "offset"),
-        (lambda: about_pivot(np.diag([1.0, -1.0, 1.0]), [0, 0, 0]), "rotation.*reflection"),
-        (lambda: about_pivot(np.eye(3), [0, 0]), "pivot"),
+        (lambda: rotation_about(np.diag([1.0, -1.0, 1.0]), [0, 0, 0]), "rotation.*reflection"),
+        (lambda: rotation_about(np.eye(3), [0, 0]), "pivot"),
         (lambda: axis_angle_from_matrix(1.01 * np.eye(3)), "rotation.*not a rotation"),
         (lambda: matrix_slerp(np.eye(3), np.ones((3, 3)), 0.5), "r1"),
         (lambda: matrix_lerp(np.eye(3), np.eye(3), np.nan), "t"),
@@ -219,6 +223,13 @@ def test_bad_input_names_the_argument(call: object, message: str) -> None:
 
 def test_public_names() -> None:
     assert set(matrices.__all__) == {
-        "about_pivot", "axis_angle_from_matrix", "axis_angle_matrix", "basis_slerp",
-        "euler_matrix", "gram_schmidt", "matrix_lerp", "matrix_slerp", "translation",
+        "rotation_about", "axis_angle_from_matrix", "matrix_from_axis_angle", "basis_slerp",
+        "matrix_from_euler", "gram_schmidt", "matrix_lerp", "matrix_slerp", "translation",
     }  # fmt: skip
+
+
+def test_the_first_names_of_the_matrix_path_still_work() -> None:
+    """Code written against issue #2's names keeps running."""
+    assert matrices.axis_angle_matrix is matrices.matrix_from_axis_angle
+    assert matrices.euler_matrix is matrices.matrix_from_euler
+    assert matrices.about_pivot is matrices.rotation_about

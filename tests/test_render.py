@@ -15,23 +15,28 @@ from harness.compare import Tolerance, compare
 from harness.errors import RendererUnavailable
 from harness.golden import GoldenStore
 from harness.loader import Suite
-from harness.render import Renderer, renderer
+from harness.render import PyrenderRenderer, shared_renderer
 from harness.stage import FACE_COLORS
 
 PIVOT = (0.2, -0.1, 0.1)
 
 
+SIZE = (256, 256)
+
+
 @pytest.fixture(scope="module")
-def gl() -> Renderer:
-    return renderer(256, 256, "osmesa")
+def gl() -> PyrenderRenderer:
+    return shared_renderer("osmesa")
 
 
 def pose(axis: tuple[float, float, float], angle: float) -> np.ndarray:
-    return matrices.about_pivot(matrices.axis_angle_matrix(axis, angle, degrees=True), PIVOT)
+    return matrices.rotation_about(
+        matrices.matrix_from_axis_angle(axis, angle, degrees=True), PIVOT
+    )
 
 
-def test_render_returns_colour_and_depth(gl: Renderer) -> None:
-    image = gl.render(pose((1, 1, 0), 30), PIVOT)
+def test_render_returns_colour_and_depth(gl: PyrenderRenderer) -> None:
+    image = gl.render(pose((1, 1, 0), 30), PIVOT, SIZE)
     assert image.color.shape == (256, 256, 3) and image.color.dtype == np.uint8
     assert image.depth.shape == (256, 256) and image.depth.dtype == np.float32
     covered = image.depth > 0
@@ -39,15 +44,18 @@ def test_render_returns_colour_and_depth(gl: Renderer) -> None:
     assert np.all(image.color[~covered] == 0)  # black background
 
 
-def test_one_renderer_per_size_and_backend() -> None:
-    assert renderer(256, 256, "osmesa") is renderer(256, 256, "osmesa")
-    assert renderer(64, 64, "osmesa") is not renderer(256, 256, "osmesa")
+def test_one_renderer_per_process_and_backend_renders_every_size(gl: PyrenderRenderer) -> None:
+    assert shared_renderer("osmesa") is gl
+    small = gl.render(pose((1, 1, 0), 30), PIVOT, (64, 48))
+    assert small.color.shape == (48, 64, 3) and small.depth.shape == (48, 64)
+    again = gl.render(pose((1, 1, 0), 30), PIVOT, SIZE)
+    assert again.same_pixels(gl.render(pose((1, 1, 0), 30), PIVOT, SIZE))
 
 
-def test_re_renders_are_bit_exact(gl: Renderer) -> None:
-    first = gl.render(pose((1, 2, 3), 50), PIVOT)
-    gl.render(pose((0, 1, 0), 10), PIVOT)
-    again = gl.render(pose((1, 2, 3), 50), PIVOT)
+def test_re_renders_are_bit_exact(gl: PyrenderRenderer) -> None:
+    first = gl.render(pose((1, 2, 3), 50), PIVOT, SIZE)
+    gl.render(pose((0, 1, 0), 10), PIVOT, SIZE)
+    again = gl.render(pose((1, 2, 3), 50), PIVOT, SIZE)
     assert first.same_pixels(again)
 
 
@@ -58,16 +66,16 @@ def test_the_six_faces_have_distinct_colours() -> None:
 @pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 0), (0, 0, 1)])
 @pytest.mark.parametrize("turn", [90, 180, 270])
 def test_a_symmetry_of_the_bare_cube_is_caught(
-    gl: Renderer, axis: tuple[float, float, float], turn: float
+    gl: PyrenderRenderer, axis: tuple[float, float, float], turn: float
 ) -> None:
     """Turning about a face axis by a multiple of 90° maps the cube's shape onto itself;
     only the face colours tell the two apart."""
-    centred = matrices.axis_angle_matrix((1, 2, 0.5), 35, degrees=True)
-    base = matrices.about_pivot(centred, (0, 0, 0))
-    turned = matrices.about_pivot(
-        centred @ matrices.axis_angle_matrix(axis, turn, degrees=True), (0, 0, 0)
+    centred = matrices.matrix_from_axis_angle((1, 2, 0.5), 35, degrees=True)
+    base = matrices.rotation_about(centred, (0, 0, 0))
+    turned = matrices.rotation_about(
+        centred @ matrices.matrix_from_axis_angle(axis, turn, degrees=True), (0, 0, 0)
     )
-    a, b = gl.render(base, (0, 0, 0)), gl.render(turned, (0, 0, 0))
+    a, b = gl.render(base, (0, 0, 0), SIZE), gl.render(turned, (0, 0, 0), SIZE)
     np.testing.assert_allclose(a.depth, b.depth, atol=1e-4)  # same shape on screen
     assert not compare(b, a, Tolerance()).passed
 
@@ -80,7 +88,7 @@ def test_every_golden_frame_fits_inside_the_image(suite: Suite, store: GoldenSto
             assert np.all(border == 0), f"{loaded.scene.name}/{frame.name} touches the edge"
 
 
-def test_provenance_describes_the_machine(gl: Renderer) -> None:
+def test_provenance_describes_the_machine(gl: PyrenderRenderer) -> None:
     provenance = gl.provenance
     assert provenance.backend == "osmesa"
     assert "llvmpipe" in provenance.gl_renderer or provenance.gl_renderer
@@ -90,7 +98,7 @@ def test_provenance_describes_the_machine(gl: Renderer) -> None:
     assert provenance.cpu_vendor and provenance.numpy
 
 
-def test_backend_cannot_change_once_opengl_is_loaded(gl: Renderer) -> None:
+def test_backend_cannot_change_once_opengl_is_loaded(gl: PyrenderRenderer) -> None:
     with pytest.raises(RendererUnavailable, match="needs a new process"):
         select_backend("egl")
     with pytest.raises(RendererUnavailable, match="not supported"):
@@ -103,15 +111,15 @@ EGL_PROBE = textwrap.dedent(
     from pathlib import Path
     from harness.loader import load_scene
     from harness.golden import GoldenStore
-    from harness.compare import measure
-    from harness.runner import render_frames
+    from harness.compare import Tolerance, compute_metrics
+    from harness.render import render_frames, shared_renderer
     scene = load_scene(Path("scenes/spin.py"))
     store = GoldenStore(Path("golden"))
     worst = 0.0
-    for rendered in render_frames(scene, "egl"):
+    for rendered in render_frames(scene, shared_renderer("egl")):
         golden = store.load(scene.name, rendered.frame.name, scene.size)
         image = rendered.images["quaternion"]
-        worst = max(worst, measure(image, golden, 8).differing_fraction)
+        worst = max(worst, compute_metrics(image, golden, Tolerance()).differing_fraction)
     print(worst)
     """
 )

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 from harness import matrices
+from harness.checkbook import CheckBook
 from harness.golden import GoldenStore
 from harness.loader import LoadedScene, Suite
-from harness.render import renderer
+from harness.render import RenderedFrame, render_frames, shared_renderer
 from harness.results import Status
-from harness.runner import CheckBook, RenderedFrame, check_scene, judge_frame, render_frames
+from harness.runner import check_scene, judge_frame
 from harness.scene import Scene
 
 AXES = {
@@ -34,7 +35,7 @@ def judged(loaded: LoadedScene, store: GoldenStore, frame_name: str, pose: np.nd
     """Render ``pose`` as the frame's primary image and judge it exactly as ``check`` does."""
     scene = loaded.scene
     frame = scene.frame(frame_name)
-    image = renderer(*scene.size, "osmesa").render(pose, frame.pivot)
+    image = shared_renderer("osmesa").render(pose, frame.pivot, scene.size)
     rendered = RenderedFrame(frame=frame, images={frame.representations[0]: image})
     return judge_frame(scene, rendered, store, store.manifest(scene.name), None).status
 
@@ -45,7 +46,7 @@ def all_frames(suite: Suite) -> list[tuple[str, str]]:
 
 def test_re_render_passes_on_the_fast_path(suite: Suite, store: GoldenStore) -> None:
     loaded = scene_named(suite, "spin")
-    result = check_scene(loaded.scene, loaded.script, store, "osmesa", None)
+    result = check_scene(loaded.scene, loaded.script, store, shared_renderer("osmesa"), None)
     assert all(f.status == Status.PASS and f.fast_path for f in result.frames)
     assert all(c.status == Status.PASS and c.identical for c in result.checks)
 
@@ -55,10 +56,10 @@ def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore)
     for scene_name, frame_name in all_frames(suite):
         loaded = scene_named(suite, scene_name)
         frame = loaded.scene.frame(frame_name)
-        pose = frame.poses()[frame.representations[0]]
+        pose = frame.transforms()[frame.representations[0]]
         for axis_name, axis in AXES.items():
-            error = matrices.about_pivot(
-                matrices.axis_angle_matrix(axis, 0.1, degrees=True), frame.pivot
+            error = matrices.rotation_about(
+                matrices.matrix_from_axis_angle(axis, 0.1, degrees=True), frame.pivot
             )
             if judged(loaded, store, frame_name, error @ pose) != Status.FAIL:
                 escaped.append(f"{scene_name}/{frame_name} about {axis_name}")
@@ -74,7 +75,7 @@ def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
     for scene_name, frame_name in all_frames(suite):
         loaded = scene_named(suite, scene_name)
         frame = loaded.scene.frame(frame_name)
-        pose = frame.poses()[frame.representations[0]]
+        pose = frame.transforms()[frame.representations[0]]
         if np.allclose(pose[:3, :3], np.eye(3), atol=1e-12):
             identities += 1
             continue
@@ -82,7 +83,7 @@ def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
             delta = rng.normal(size=3)
             moved = np.asarray(frame.pivot) + 0.005 * delta / np.linalg.norm(delta)
             if (
-                judged(loaded, store, frame_name, matrices.about_pivot(pose[:3, :3], moved))
+                judged(loaded, store, frame_name, matrices.rotation_about(pose[:3, :3], moved))
                 != Status.FAIL
             ):
                 escaped.append(f"{scene_name}/{frame_name}")
@@ -94,8 +95,8 @@ def test_gimbal_lock_frames_render_identically_and_families_differ(
     suite: Suite, store: GoldenStore
 ) -> None:
     loaded = scene_named(suite, "gimbal_lock")
-    result = check_scene(loaded.scene, loaded.script, store, "osmesa", None)
-    across = [c for c in result.checks if c.first.split(":")[0] != c.second.split(":")[0]]
+    result = check_scene(loaded.scene, loaded.script, store, shared_renderer("osmesa"), None)
+    across = [c for c in result.checks if c.first.frame != c.second.frame]
     agreeing = [c for c in across if c.expect == "agree"]
     assert len(agreeing) == 6 and all(c.identical and c.status == Status.PASS for c in agreeing)
     differing = [c for c in across if c.expect == "differ"]
@@ -109,30 +110,28 @@ def test_gimbal_lock_euler_triple_differs_but_renders_the_same(suite: Suite) -> 
     assert (float(x), float(z)) == pytest.approx((90.0, 0.0))
     assert float(y) == pytest.approx(30.0)  # y − z of the declared (65, 35)
     probe = Scene(name="probe", frames=[frame])
-    images = next(render_frames(probe, "osmesa")).images
+    images = next(render_frames(probe, shared_renderer("osmesa"))).images
     assert images["euler"].same_pixels(images["quaternion"])
 
 
 def test_double_cover_renders_q_and_minus_q_identically(suite: Suite, store: GoldenStore) -> None:
     loaded = scene_named(suite, "double_cover")
-    result = check_scene(loaded.scene, loaded.script, store, "osmesa", None)
-    minus = [c for c in result.checks if c.second.endswith(":minus_q")]
+    result = check_scene(loaded.scene, loaded.script, store, shared_renderer("osmesa"), None)
+    minus = [c for c in result.checks if c.second.representation == "minus_q"]
     assert len(minus) == len(loaded.scene.frames)
     assert all(c.identical for c in minus)
 
 
 def test_slerp_report_shows_the_lerps_drifting_mid_way(suite: Suite, store: GoldenStore) -> None:
     loaded = scene_named(suite, "slerp")
-    result = check_scene(loaded.scene, loaded.script, store, "osmesa", None)
+    result = check_scene(loaded.scene, loaded.script, store, shared_renderer("osmesa"), None)
     measured = [c for c in result.checks if c.status == Status.MEASURED]
-    assert {c.second.split(":")[1] for c in measured} == {"nlerp", "matrix_lerp", "basis_slerp"}
+    assert {c.second.representation for c in measured} == {"nlerp", "matrix_lerp", "basis_slerp"}
     assert all(c.metrics is not None for c in measured)
     assert max(c.metrics.differing_pixels for c in measured if c.metrics) > 100
     required = [c for c in result.checks if c.expect == "agree"]
     assert required and all(c.status == Status.PASS for c in required)
-    gaps = {
-        (c.first.split(":")[0], c.second.split(":")[1]): c.rotation_gap_deg for c in result.checks
-    }
+    gaps = {(c.first.frame, c.second.representation): c.rotation_gap_deg for c in result.checks}
     assert all(gaps[(f"t{k:02d}of8", "matrix_slerp")] < 1e-9 for k in range(9))
     for k in (1, 2, 3):  # nlerp lags, then leads, by the same angle: symmetric about t = ½
         assert gaps[(f"t{k:02d}of8", "nlerp")] > 1.0
@@ -143,8 +142,8 @@ def test_images_are_released_as_soon_as_no_check_needs_them(suite: Suite) -> Non
     scene = scene_named(suite, "gimbal_lock").scene  # has checks across frames
     book = CheckBook(scene, None)
     held = []
-    for rendered in render_frames(scene, "osmesa"):
+    for rendered in render_frames(scene, shared_renderer("osmesa")):
         book.add(rendered)
         held.append(len(book.images))
-    assert book.due == {} and book.images == {} and book.poses == {}
+    assert book.due == {} and book.images == {} and book.transforms == {}
     assert max(held) <= 3  # the first frame of each family waits for its siblings

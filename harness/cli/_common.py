@@ -56,11 +56,12 @@ def load_selected(scenes_dir: Path, names: list[str]) -> Suite:
 
 
 def find_scene(suite: Suite, name: str) -> LoadedScene:
-    for loaded in suite.scenes:
-        if loaded.scene.name == name:
-            return loaded
-    failure = next(f for f in suite.failures if f.name == name)
-    raise UsageError(failure.message)
+    """The scene ``name`` of a suite loaded by :func:`load_selected`; its load failure raises."""
+    loaded = suite.get(name)
+    if loaded is not None:
+        return loaded
+    failure = suite.failure(name)
+    raise UsageError(failure.message if failure else f"unknown scene {name!r}")
 
 
 def print_report(run: RunResult) -> None:

@@ -8,7 +8,8 @@ from pathlib import Path
 from harness.cli._common import add_suite_arguments, load_selected, print_report
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
-from harness.results import write_results
+from harness.render import shared_renderer
+from harness.results import summary_lines, write_results
 from harness.runner import run_check
 
 
@@ -31,19 +32,16 @@ def run(args: argparse.Namespace) -> int:
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
     result = run_check(
-        suite, args.scenes_selected, GoldenStore(args.golden), args.backend, evidence
+        suite,
+        args.scenes_selected,
+        GoldenStore(args.golden),
+        shared_renderer(args.backend),
+        evidence,
     )
     results_path = args.out / "results.json"
     write_results(result, results_path)
     print_report(result)
-    counts = result.counts()
-    frames, checks = counts["frames"], counts["checks"]
-    print(
-        f"check: {sum(frames.values())} frames: {frames['pass']} passed, {frames['fail']} failed, "
-        f"{frames['missing']} missing, {frames['error']} errors; "
-        f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
-        f"{checks['error']} errors, {checks['measured']} measured; "
-        f"{counts['scenes']['error']} scene errors"
-    )
+    for line in summary_lines(result):
+        print(line)
     print(f"results: {results_path}")
     return result.exit_code

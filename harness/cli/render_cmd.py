@@ -12,8 +12,8 @@ from harness.cli._common import (
     load_selected,
 )
 from harness.errors import UsageError
-from harness.images import write_png
-from harness.runner import render_frames
+from harness.image_files import write_png
+from harness.render import render_frames, shared_renderer
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {args.out}: exists and is not a folder")
     args.out.mkdir(parents=True, exist_ok=True)
     errors = written = 0
-    for rendered in render_frames(loaded.scene, args.backend):
+    for rendered in render_frames(loaded.scene, shared_renderer(args.backend)):
         if rendered.error:
             print(f"ERROR   {rendered.error}")
             errors += 1

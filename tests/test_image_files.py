@@ -1,4 +1,4 @@
-"""harness.images: OpenImageIO round trips and named errors."""
+"""harness.image_files: OpenImageIO round trips and named errors."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness.errors import ImageFileError
-from harness.images import read_exr, read_png, write_exr, write_png
+from harness.image_files import read_exr, read_png, write_exr, write_png
 
 
 def test_png_round_trip_keeps_pixels_and_metadata(tmp_path: Path) -> None:
