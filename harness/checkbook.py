@@ -2,7 +2,8 @@
 
 Each check is due once the later of its two frames has rendered; an image is
 held only until the last check that needs it has been evaluated, so memory
-does not grow with the number of frames.
+does not grow with the number of frames.  A failing or measured check keeps
+both images and their diff as evidence.
 """
 
 from __future__ import annotations
@@ -88,9 +89,9 @@ class CheckBook:
             Expect.MEASURE: "",
         }[check.expect]
         evidence = Evidence()
-        if status == Status.FAIL and self.evidence is not None:
+        if status in (Status.FAIL, Status.MEASURED) and self.evidence is not None:
             name = f"{_file_label(check.first)}__vs__{_file_label(check.second)}"
-            evidence = self.evidence.frame(self.scene.name, name, second, first, tolerance)
+            evidence = self.evidence.pair(self.scene.name, name, second, first, tolerance)
         return replace(
             result,
             status=status,

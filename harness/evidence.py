@@ -1,5 +1,9 @@
 """The output folder where ``check`` leaves evidence: actual, golden and diff images.
 
+A failing or missing frame keeps its render whole (colour PNG and depth EXR,
+with their hashes) so that ``harness accept --from`` can promote it; a check
+keeps the colour of both images and their diff.
+
 It is never inside ``golden/``.  A folder is only ever emptied if it carries
 the marker file this module writes, so pointing ``--out`` at a folder of
 your own is refused rather than wiped.
@@ -7,14 +11,17 @@ your own is refused rather than wiped.
 
 from __future__ import annotations
 
+import hashlib
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
+from harness.golden import DEPTH_SUFFIX
 from harness.image import RenderedImage
-from harness.image_files import write_png
-from harness.results import Evidence
+from harness.image_files import write_exr, write_png
+from harness.results import Evidence, ImageHashes
 
 MARKER = ".harness-output"
 
@@ -49,6 +56,32 @@ class EvidenceFolder:
         expected: RenderedImage | None,
         tolerance: Tolerance,
     ) -> Evidence:
+        """A frame's render, kept so that ``accept`` can promote it.
+
+        ``<scene>/<name>.actual.png`` and ``.actual.depth.exr``, with the
+        hashes of their pixels and files; ``.expected.png`` and ``.diff.png``
+        when there is a golden to compare with.
+        """
+        pictures = self.pair(scene, name, actual, expected, tolerance)
+        assert pictures.actual is not None
+        depth_path = pictures.actual.with_name(f"{name}.actual{DEPTH_SUFFIX}")
+        write_exr(depth_path, actual.depth)
+        hashes = ImageHashes(
+            color_sha256=actual.color_sha256,
+            depth_sha256=actual.depth_sha256,
+            png_sha256=file_sha256(pictures.actual),
+            exr_sha256=file_sha256(depth_path),
+        )
+        return replace(pictures, actual_depth=depth_path, actual_hashes=hashes)
+
+    def pair(
+        self,
+        scene: str,
+        name: str,
+        actual: RenderedImage,
+        expected: RenderedImage | None,
+        tolerance: Tolerance,
+    ) -> Evidence:
         """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given."""
         folder = self.root / scene
         folder.mkdir(parents=True, exist_ok=True)
@@ -61,6 +94,11 @@ class EvidenceFolder:
         write_png(expected_path, expected.color)
         write_png(diff_path, diff_image(actual, expected, tolerance))
         return Evidence(golden=expected_path, actual=actual_path, diff=diff_path)
+
+
+def file_sha256(path: Path) -> str:
+    """SHA-256 of a file's bytes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def _inside(path: Path, folder: Path) -> bool:

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from harness.backend import select_backend
 from harness.errors import RendererUnavailable
@@ -35,6 +36,8 @@ if TYPE_CHECKING:
     from harness.scene import Scene
 
 Size = tuple[int, int]  # (width, height)
+Labels = NDArray[np.uint8]  # (H, W): which object each pixel shows
+BACKGROUND, CUBE, MARKER = 0, 1, 2
 
 
 class Renderer(Protocol):
@@ -52,6 +55,11 @@ class Renderer(Protocol):
 
     def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
         """Colour and depth of the stage at ``size`` ``(width, height)``."""
+        ...
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        """Which object each pixel shows, ``(H, W) uint8``: :data:`BACKGROUND`,
+        :data:`CUBE` or :data:`MARKER`.  Asked for only when a frame fails."""
         ...
 
 
@@ -74,6 +82,21 @@ class PyrenderRenderer:
         color, depth = target.offscreen.render(target.stage.scene)
         # pyrender hands back views flipped to top-down rows; kept as views, not copied.
         return RenderedImage(color=color[..., :3].astype(np.uint8, copy=False), depth=depth)
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        """pyrender's segmentation render (``RenderFlags.SEG``): flat colours, no lighting."""
+        import pyrender
+
+        target = self._target(size)
+        target.stage.place(transform, pivot)
+        node_colors = {target.stage.cube: (255, 0, 0), target.stage.marker: (0, 255, 0)}
+        color, _ = target.offscreen.render(
+            target.stage.scene, flags=pyrender.RenderFlags.SEG, seg_node_map=node_colors
+        )
+        labels = np.full(color.shape[:2], BACKGROUND, dtype=np.uint8)
+        labels[color[..., 0] > 127] = CUBE
+        labels[color[..., 1] > 127] = MARKER
+        return labels
 
     @property
     def provenance(self) -> Provenance:

@@ -22,6 +22,7 @@ from typing import Any
 
 from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
+from harness.explain import Explanation
 from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
 from harness.scene import Expect, ImageRef
@@ -41,15 +42,47 @@ FAILING = frozenset({Status.FAIL, Status.MISSING, Status.ERROR})
 
 
 @dataclass(frozen=True, kw_only=True)
+class ImageHashes:
+    """SHA-256 of an image's pixels (as :class:`~harness.image.RenderedImage` hashes
+    them) and of the PNG and EXR files written from it: what ``accept`` verifies."""
+
+    color_sha256: str
+    depth_sha256: str
+    png_sha256: str
+    exr_sha256: str
+
+    def to_dict(self) -> dict[str, str]:
+        return dict(vars(self))
+
+
+@dataclass(frozen=True, kw_only=True)
 class Evidence:
-    """Files written for a person to look at; any may be absent."""
+    """Files written for a person to look at; any may be absent.
+
+    For a frame, ``golden`` and ``golden_depth`` are the golden's own files and
+    ``actual``/``actual_depth`` the render, with ``actual_hashes``; for a check,
+    ``golden`` is the first image (the reference) and ``actual`` the second.
+    """
 
     golden: Path | None = None
     actual: Path | None = None
     diff: Path | None = None
+    actual_depth: Path | None = None
+    golden_depth: Path | None = None
+    actual_hashes: ImageHashes | None = None
 
-    def to_dict(self) -> dict[str, str | None]:
-        return {k: None if v is None else str(v) for k, v in vars(self).items()}
+    def paths(self) -> dict[str, Path]:
+        """The files that exist for this result, by role."""
+        return {k: v for k, v in vars(self).items() if isinstance(v, Path)}
+
+    def to_dict(self) -> dict[str, Any]:
+        values: dict[str, Any] = {}
+        for key, value in vars(self).items():
+            if isinstance(value, ImageHashes):
+                values[key] = value.to_dict()
+            else:
+                values[key] = None if value is None else str(value)
+        return values
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -65,14 +98,21 @@ class FrameResult:
     metrics: Metrics | None = None
     evidence: Evidence = field(default_factory=Evidence)
     update: UpdateOutcome | None = None  # what ``update`` did with the frame's golden
+    explanation: Explanation | None = None  # why a failing frame differs from its golden
+    accept_command: str = ""  # promotes this frame's render to its golden
+    inputs: dict[str, Any] | None = None  # the frame's inputs, kept with its render
 
     @property
     def label(self) -> str:
         return f"{self.scene}/{self.frame}"
 
     def line(self) -> str:
-        """One line for a person: status, frame, metrics, why, and the evidence."""
-        return _line(self.status, self.label, [], self.metrics, self.message, self.evidence)
+        """One line for a person: status, frame, metrics, why, the evidence and the hint."""
+        why = "; ".join(
+            part for part in (self.message, self.explanation and self.explanation.text()) if part
+        )
+        line = _line(self.status, self.label, [], self.metrics, why, self.evidence)
+        return f"{line}  accept with: {self.accept_command}" if self.accept_command else line
 
     def to_dict(self) -> dict[str, Any]:
         return _record(self)
@@ -121,7 +161,7 @@ def _record(result: FrameResult | CheckResult) -> dict[str, Any]:
         value = getattr(result, item.name)
         if isinstance(value, StrEnum | ImageRef):
             value = str(value)
-        elif isinstance(value, Metrics | Tolerance | Evidence):
+        elif isinstance(value, Metrics | Tolerance | Evidence | Explanation):
             value = value.to_dict()
         values[item.name] = value
     return values
@@ -140,7 +180,7 @@ def _line(
         parts.append(metrics.summary())
     if message:
         parts.append(message)
-    parts += [f"{k}={v}" for k, v in evidence.to_dict().items() if v]
+    parts += [f"{k}={v}" for k, v in evidence.paths().items()]
     return "  ".join(parts)
 
 

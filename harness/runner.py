@@ -18,14 +18,15 @@ from harness.checkbook import CheckBook
 from harness.compare import compare
 from harness.errors import GoldenError
 from harness.evidence import EvidenceFolder
+from harness.explain import explain_failure
 from harness.golden import GoldenStore, Manifest, SceneUpdate, golden_scenes, remove_scene
 from harness.image import RenderedImage
+from harness.invocation import AS_INSTALLED, Invocation
 from harness.loader import LoadedScene, LoadFailure, Suite
 from harness.provenance import Provenance
 from harness.render import RenderedFrame, Renderer, render_frames
 from harness.results import (
     CheckResult,
-    Evidence,
     FrameResult,
     RunResult,
     SceneResult,
@@ -40,46 +41,74 @@ def judge_frame(
     store: GoldenStore,
     manifest: Manifest | None,
     evidence: EvidenceFolder | None,
+    *,
+    renderer: Renderer | None = None,
+    hints: Invocation = AS_INSTALLED,
 ) -> FrameResult:
-    """The frame's primary image against its golden."""
+    """The frame's primary image against its golden.
+
+    A failing or missing frame keeps its render as evidence; a failing one is
+    explained (:mod:`harness.explain`) when the ``renderer`` is at hand to
+    segment it.  ``hints`` spells the commands the result suggests.
+    """
     frame = rendered.frame
+    label = f"{scene.name}/{frame.name}"
     result = FrameResult(  # a failure until shown otherwise
         scene=scene.name, frame=frame.name, status=Status.ERROR, tolerance=scene.tolerance
     )
     if rendered.error:
         return replace(result, message=rendered.error)
-    image = rendered.images[frame.representations[0]]
+    primary = frame.representations[0]
+    image = rendered.images[primary]
     if store.fast_match(manifest, scene.name, frame.name, image):
         return replace(result, status=Status.PASS, fast_path=True)
 
-    def keep(golden: RenderedImage | None) -> Evidence:
+    def kept(golden: RenderedImage | None) -> FrameResult:
         if evidence is None:
-            return Evidence()
-        return evidence.frame(scene.name, frame.name, image, golden, scene.tolerance)
+            return result
+        found = evidence.frame(scene.name, frame.name, image, golden, scene.tolerance)
+        return replace(
+            result,
+            evidence=found,
+            inputs=frame.inputs(),
+            accept_command=hints.golden_only("accept", "--from", str(evidence.root), label),
+        )
 
     paths = store.paths(scene.name, frame.name)
     if not paths.color.exists():
-        found = keep(None)
         return replace(
-            result,
+            kept(None),
             status=Status.MISSING,
-            message=f"no golden {paths.color}; create it with: harness update {scene.name}",
-            evidence=found,
+            message=f"no golden {paths.color}; create it with: {hints.command('update', label)}",
         )
     try:
         golden = store.load(scene.name, frame.name, scene.size)
     except GoldenError as exc:
-        return replace(result, message=f"{exc}; regenerate with: harness update {scene.name}")
+        return replace(result, message=f"{exc}; regenerate with: {hints.command('update', label)}")
     comparison = compare(image, golden, scene.tolerance)
     if comparison.passed:
         return replace(result, status=Status.PASS, metrics=comparison.metrics)
-    found = keep(golden)
+    failed = kept(golden)
+    explanation = None
+    if renderer is not None and primary in rendered.transforms:
+        entry = manifest.frames.get(frame.name) if manifest else None
+        explanation = explain_failure(
+            actual=image,
+            actual_labels=renderer.segment(rendered.transforms[primary], frame.pivot, scene.size),
+            golden=golden,
+            tolerance=scene.tolerance,
+            recorded_inputs=entry.inputs if entry else None,
+            current_inputs=frame.inputs(),
+            renderer=renderer,
+            frame_name=frame.name,
+        )
     return replace(
-        result,
+        failed,
         status=Status.FAIL,
         message="; ".join(comparison.reasons),
         metrics=comparison.metrics,
-        evidence=Evidence(golden=paths.color, actual=found.actual, diff=found.diff),
+        evidence=replace(failed.evidence, golden=paths.color, golden_depth=paths.depth),
+        explanation=explanation,
     )
 
 
@@ -89,6 +118,8 @@ def check_scene(
     store: GoldenStore,
     renderer: Renderer,
     evidence: EvidenceFolder | None,
+    *,
+    hints: Invocation = AS_INSTALLED,
 ) -> SceneResult:
     """Judge every frame of ``scene`` against its golden and evaluate its checks."""
     notes: list[str] = []
@@ -101,13 +132,16 @@ def check_scene(
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
     for rendered in render_frames(scene, renderer):
-        frames.append(judge_frame(scene, rendered, store, manifest, evidence))
+        frames.append(
+            judge_frame(scene, rendered, store, manifest, evidence, renderer=renderer, hints=hints)
+        )
         checks.extend(book.add(rendered))
     if manifest is not None and any(f.status == Status.FAIL for f in frames):
         made_by = Provenance.from_dict(manifest.provenance)
         differences = renderer.provenance.differences(made_by)
         if differences:
             notes.append("goldens were made elsewhere: " + "; ".join(differences))
+            frames = [_made_elsewhere(f, tuple(differences)) for f in frames]
     return SceneResult(
         scene=scene.name,
         script=str(script),
@@ -115,6 +149,13 @@ def check_scene(
         checks=tuple(checks),
         notes=tuple(notes),
     )
+
+
+def _made_elsewhere(result: FrameResult, differences: tuple[str, ...]) -> FrameResult:
+    """A failing frame's explanation, told how this renderer differs from the goldens'."""
+    if result.explanation is None:
+        return result
+    return replace(result, explanation=replace(result.explanation, provenance_changed=differences))
 
 
 def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Renderer) -> SceneResult:
@@ -158,10 +199,14 @@ def run_check(
     store: GoldenStore,
     renderer: Renderer,
     evidence: EvidenceFolder | None,
+    *,
+    hints: Invocation = AS_INSTALLED,
 ) -> RunResult:
     """``check`` of the scenes named (all when ``names`` is empty)."""
     results = _run(
-        suite, names, lambda s: check_scene(s.scene, s.script, store, renderer, evidence)
+        suite,
+        names,
+        lambda s: check_scene(s.scene, s.script, store, renderer, evidence, hints=hints),
     )
     return RunResult(
         command="check", scenes=results, provenance=_provenance(suite, names, renderer)

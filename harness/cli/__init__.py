@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from harness import __version__
 from harness.cli import check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
 from harness.errors import HarnessError
+from harness.invocation import program_as_invoked
 
 EXIT_OK, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
 
@@ -47,13 +48,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status."""
+def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> int:
+    """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status.
+
+    ``program`` is how the person invoked the harness, repeated in every hint
+    (default: from ``sys.argv[0]``, see :func:`~harness.invocation.program_as_invoked`).
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
         return int(exit_.code or 0)
+    args.program = program or program_as_invoked()
     try:
         status: int = args.handler(args)
         return status

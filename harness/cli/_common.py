@@ -7,6 +7,7 @@ from pathlib import Path
 
 from harness.backend import BACKENDS, default_backend
 from harness.errors import UsageError
+from harness.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
 from harness.loader import LoadedScene, Suite, load_suite
 from harness.results import FAILING, RunResult, Status
 
@@ -15,7 +16,7 @@ def add_scenes_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenes",
         type=Path,
-        default=Path("scenes"),
+        default=DEFAULT_SCENES,
         metavar="DIR",
         help="scene scripts (default: scenes)",
     )
@@ -26,7 +27,7 @@ def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--golden",
         type=Path,
-        default=Path("golden"),
+        default=DEFAULT_GOLDEN,
         metavar="DIR",
         help="golden images (default: golden)",
     )
@@ -77,3 +78,13 @@ def print_report(run: RunResult) -> None:
                 print(check.line())
         for note in scene.notes:
             print(f"NOTE    {scene.scene}: {note}")
+
+
+def invocation(args: argparse.Namespace) -> Invocation:
+    """The program and suite options of this command line, for the hints it prints."""
+    return Invocation(
+        program=args.program,
+        scenes=getattr(args, "scenes", DEFAULT_SCENES),
+        golden=getattr(args, "golden", DEFAULT_GOLDEN),
+        backend=getattr(args, "backend", ""),
+    )

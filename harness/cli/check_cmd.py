@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.cli._common import add_suite_arguments, load_selected, print_report
+from harness.cli._common import add_suite_arguments, invocation, load_selected, print_report
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
 from harness.render import shared_renderer
@@ -37,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
         GoldenStore(args.golden),
         shared_renderer(args.backend),
         evidence,
+        hints=invocation(args),
     )
     results_path = args.out / "results.json"
     write_results(result, results_path)
