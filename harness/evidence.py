@@ -63,8 +63,8 @@ class EvidenceFolder:
         when there is a golden to compare with.
         """
         pictures = self.pair(scene, name, actual, expected, tolerance)
-        assert pictures.actual is not None
-        depth_path = pictures.actual.with_name(f"{name}.actual{DEPTH_SUFFIX}")
+        color_path, depth_path = actual_files(self.root, scene, name)
+        assert pictures.actual == color_path
         write_exr(depth_path, actual.depth)
         hashes = ImageHashes(
             color_sha256=actual.color_sha256,
@@ -83,9 +83,9 @@ class EvidenceFolder:
         tolerance: Tolerance,
     ) -> Evidence:
         """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given."""
-        folder = self.root / scene
+        actual_path, _ = actual_files(self.root, scene, name)
+        folder = actual_path.parent
         folder.mkdir(parents=True, exist_ok=True)
-        actual_path = folder / f"{name}.actual.png"
         write_png(actual_path, actual.color)
         if expected is None:
             return Evidence(actual=actual_path)
@@ -94,6 +94,12 @@ class EvidenceFolder:
         write_png(expected_path, expected.color)
         write_png(diff_path, diff_image(actual, expected, tolerance))
         return Evidence(golden=expected_path, actual=actual_path, diff=diff_path)
+
+
+def actual_files(root: Path, scene: str, name: str) -> tuple[Path, Path]:
+    """Where a frame's render is kept under ``root``: its colour PNG and its depth EXR."""
+    folder = root / scene
+    return folder / f"{name}.actual.png", folder / f"{name}.actual{DEPTH_SUFFIX}"
 
 
 def file_sha256(path: Path) -> str:

@@ -150,12 +150,22 @@ class GoldenStore:
 
 
 class SceneUpdate:
-    """Stages one scene's goldens, then swaps them in all together (or not at all)."""
+    """Stages one scene's goldens, then swaps them in all together (or not at all).
+
+    With ``keep_others``, frames not staged keep their goldens and manifest
+    entries (``update SCENE/FRAME``, ``accept``); otherwise they are removed.
+    """
 
     def __init__(
-        self, store: GoldenStore, scene: str, tolerance: Tolerance, provenance: Provenance
+        self,
+        store: GoldenStore,
+        scene: str,
+        tolerance: Tolerance,
+        provenance: Provenance,
+        *,
+        keep_others: bool = False,
     ) -> None:
-        self.store, self.scene = store, scene
+        self.store, self.scene, self.keep_others = store, scene, keep_others
         self.folder = store.scene_dir(scene)
         self.tolerance, self.provenance = tolerance, provenance
         try:
@@ -206,7 +216,9 @@ class SceneUpdate:
         for staged, final in self.staged:
             os.replace(staged, final)
         self.staged = []
-        removed = self._remove_stale()
+        if self.keep_others and self.old is not None:
+            self.entries = {**self.old.frames, **self.entries}
+        removed = () if self.keep_others else self._remove_stale()
         manifest = Manifest(
             scene=self.scene,
             tolerance=self.tolerance.to_dict(),

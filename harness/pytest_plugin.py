@@ -24,6 +24,7 @@ import pytest
 from harness.backend import BACKENDS, default_backend
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
+from harness.invocation import Invocation
 from harness.loader import Suite, load_suite
 from harness.render import shared_renderer
 from harness.results import FAILING, CheckResult, FrameResult, SceneResult
@@ -95,6 +96,9 @@ class _Session:
         self.backend = _setting(config, "harness_backend")
         self.evidence = EvidenceFolder(out, golden_root=self.store.root)
         self.evidence.reset()
+        self.hints = Invocation(
+            scenes=_path(config, "harness_scenes"), golden=self.store.root, backend=self.backend
+        )
         self.results: dict[str, SceneResult] = {}
 
     def outcome(self, scene: str, frame: str) -> FrameOutcome:
@@ -111,6 +115,7 @@ class _Session:
                 self.store,
                 shared_renderer(self.backend),
                 self.evidence,
+                hints=self.hints,
             )
         result = self.results[scene]
         mine = next(f for f in result.frames if f.frame == frame)

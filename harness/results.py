@@ -293,14 +293,25 @@ class RunResult:
         }
 
 
+WRITING_COMMANDS = {"update": "updated", "accept": "accepted"}
+
+
 def summary_lines(run: RunResult) -> list[str]:
-    """The run's closing summary: for ``update`` a line per written scene, then the total."""
-    if run.command == "update":
+    """The run's closing summary.
+
+    For ``update`` and ``accept``: every frame added, changed (with its metrics
+    against the golden it replaced) and removed, a line per written scene, then
+    the total.
+    """
+    if run.command in WRITING_COMMANDS:
         written = [s for s in run.scenes if s.updated is not None]
         total = sum((s.updated for s in written if s.updated), UpdateCounts())
+        verb = WRITING_COMMANDS[run.command]
         return [
-            *(f"updated {s.scene}: {s.updated.summary()}" for s in written if s.updated),
-            f"update: {total.summary()}; {sum(s.failed for s in run.scenes)} scenes not written",
+            *(line for s in written for line in change_lines(s)),
+            *(f"{verb} {s.scene}: {s.updated.summary()}" for s in written if s.updated),
+            f"{run.command}: {total.summary()}; "
+            f"{sum(s.failed for s in run.scenes)} scenes not written",
         ]
     counts = run.counts()
     frames, checks = counts["frames"], counts["checks"]
@@ -311,6 +322,23 @@ def summary_lines(run: RunResult) -> list[str]:
         f"{checks['error']} errors, {checks['measured']} measured; "
         f"{counts['scenes']['error']} scene errors"
     ]
+
+
+def change_lines(scene: SceneResult) -> list[str]:
+    """``ADDED``, ``CHANGED`` (with the metrics against the old golden) and ``REMOVED`` frames."""
+    lines = []
+    for frame in scene.frames:
+        if frame.update == UpdateOutcome.ADDED:
+            lines.append(f"ADDED   {frame.label}")
+        elif frame.update == UpdateOutcome.CHANGED:
+            against = (
+                f"against the old golden: {frame.metrics.summary()}"
+                if frame.metrics is not None
+                else "the old golden could not be read"
+            )
+            lines.append(f"CHANGED {frame.label}  {against}")
+    lines += [f"REMOVED {scene.scene}/{name}" for name in scene.removed]
+    return lines
 
 
 def run_to_json(run: RunResult) -> dict[str, Any]:

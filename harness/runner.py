@@ -15,11 +15,18 @@ from dataclasses import replace
 from pathlib import Path
 
 from harness.checkbook import CheckBook
-from harness.compare import compare
+from harness.compare import Metrics, Tolerance, compare, compute_metrics
 from harness.errors import GoldenError
 from harness.evidence import EvidenceFolder
 from harness.explain import explain_failure
-from harness.golden import GoldenStore, Manifest, SceneUpdate, golden_scenes, remove_scene
+from harness.golden import (
+    GoldenStore,
+    Manifest,
+    SceneUpdate,
+    UpdateOutcome,
+    golden_scenes,
+    remove_scene,
+)
 from harness.image import RenderedImage
 from harness.invocation import AS_INSTALLED, Invocation
 from harness.loader import LoadedScene, LoadFailure, Suite
@@ -33,6 +40,7 @@ from harness.results import (
     Status,
 )
 from harness.scene import Scene
+from harness.selection import Selection, needed_part
 
 
 def judge_frame(
@@ -158,15 +166,32 @@ def _made_elsewhere(result: FrameResult, differences: tuple[str, ...]) -> FrameR
     return replace(result, explanation=replace(result.explanation, provenance_changed=differences))
 
 
-def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Renderer) -> SceneResult:
-    """Render, check agreement, and swap in new goldens only if everything held."""
-    staging = SceneUpdate(store, scene.name, scene.tolerance, renderer.provenance)
-    frames: list[FrameResult] = []
+def update_scene(
+    scene: Scene,
+    script: Path,
+    store: GoldenStore,
+    renderer: Renderer,
+    *,
+    frames: frozenset[str] | None = None,
+) -> SceneResult:
+    """Render, check agreement, and swap in new goldens only if everything held.
+
+    With ``frames``, only those frames' goldens are written; the frames their
+    checks need are rendered too, and every other golden stays as it is.
+    A changed frame's metrics are measured against the golden it replaces.
+    """
+    rendered_scene = scene if frames is None else needed_part(scene, frames)
+    staging = SceneUpdate(
+        store, scene.name, scene.tolerance, renderer.provenance, keep_others=frames is not None
+    )
+    results: list[FrameResult] = []
     checks: list[CheckResult] = []
-    book = CheckBook(scene, None)
+    book = CheckBook(rendered_scene, None)
     try:
-        for rendered in render_frames(scene, renderer):
+        for rendered in render_frames(rendered_scene, renderer):
             checks.extend(book.add(rendered))
+            if frames is not None and rendered.frame.name not in frames:
+                continue  # rendered for a check only
             result = FrameResult(
                 scene=scene.name,
                 frame=rendered.frame.name,
@@ -177,10 +202,15 @@ def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Rende
             if not rendered.error:
                 image = rendered.images[rendered.frame.representations[0]]
                 change = staging.add(rendered.frame.name, image, rendered.frame.inputs())
-                result = replace(result, status=Status.PASS, update=change)
-            frames.append(result)
+                metrics = None
+                if change == UpdateOutcome.CHANGED:
+                    metrics = against_old_golden(
+                        store, scene.name, rendered.frame.name, image, scene.tolerance
+                    )
+                result = replace(result, status=Status.PASS, update=change, metrics=metrics)
+            results.append(result)
         outcome = SceneResult(
-            scene=scene.name, script=str(script), frames=tuple(frames), checks=tuple(checks)
+            scene=scene.name, script=str(script), frames=tuple(results), checks=tuple(checks)
         )
         if outcome.failed:
             staging.discard()
@@ -191,6 +221,17 @@ def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Rende
         staging.discard()
         raise
     return replace(outcome, written=True, removed=removed)
+
+
+def against_old_golden(
+    store: GoldenStore, scene: str, frame: str, image: RenderedImage, tolerance: Tolerance
+) -> Metrics | None:
+    """``image`` measured against the golden it replaces; ``None`` if that cannot be read."""
+    try:
+        old = store.load(scene, frame, image.size)
+    except GoldenError:
+        return None
+    return compute_metrics(image, old, tolerance)
 
 
 def run_check(
@@ -213,9 +254,24 @@ def run_check(
     )
 
 
-def run_update(suite: Suite, names: list[str], store: GoldenStore, renderer: Renderer) -> RunResult:
-    """``update`` of the scenes named; a full update also removes goldens of scenes now gone."""
-    results = _run(suite, names, lambda s: update_scene(s.scene, s.script, store, renderer))
+def run_update(
+    suite: Suite,
+    names: list[str],
+    store: GoldenStore,
+    renderer: Renderer,
+    *,
+    selection: Selection | None = None,
+) -> RunResult:
+    """``update`` of the scenes named; a full update also removes goldens of scenes now gone.
+
+    ``selection`` narrows a scene to the frames it names (``update SCENE/FRAME``).
+    """
+
+    def update(loaded: LoadedScene) -> SceneResult:
+        frames = selection.named(loaded.scene.name) if selection else None
+        return update_scene(loaded.scene, loaded.script, store, renderer, frames=frames)
+
+    results = _run(suite, names, update)
     if not names and not suite.failures:
         for orphan in sorted(set(golden_scenes(store)) - set(suite.names)):
             results += (

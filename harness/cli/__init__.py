@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from harness import __version__
-from harness.cli import check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
+from harness.cli import accept_cmd, check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
 from harness.errors import HarnessError
 from harness.invocation import program_as_invoked
 
@@ -23,6 +23,7 @@ COMMANDS = {
     "list": list_cmd,
     "check": check_cmd,
     "update": update_cmd,
+    "accept": accept_cmd,
     "render": render_cmd,
     "diff": diff_cmd,
 }

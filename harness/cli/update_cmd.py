@@ -1,4 +1,8 @@
-"""Regenerate golden images on purpose: only frames whose pixels changed are rewritten."""
+"""Regenerate golden images on purpose: only frames whose pixels changed are rewritten.
+
+``SCENE/FRAME`` writes only that frame's golden; the frames its checks compare
+it with are rendered too, and any failing check involving it refuses the update.
+"""
 
 from __future__ import annotations
 
@@ -9,19 +13,30 @@ from harness.golden import GoldenStore
 from harness.render import shared_renderer
 from harness.results import summary_lines
 from harness.runner import run_update
+from harness.selection import Selection
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "scenes_selected", nargs="*", metavar="SCENE", help="scenes to update (default: all)"
+        "scenes_selected",
+        nargs="*",
+        metavar="SCENE[/FRAME]",
+        help="scenes or single frames to update (default: all)",
     )
     add_suite_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    suite = load_selected(args.scenes, args.scenes_selected)
+    selection = Selection.parse(args.scenes_selected)
+    suite = load_selected(args.scenes, selection.scenes)
+    for loaded in suite.scenes:
+        selection.check_frames_exist(loaded.scene.name, [f.name for f in loaded.scene.frames])
     result = run_update(
-        suite, args.scenes_selected, GoldenStore(args.golden), shared_renderer(args.backend)
+        suite,
+        selection.scenes,
+        GoldenStore(args.golden),
+        shared_renderer(args.backend),
+        selection=selection,
     )
     print_report(result)
     for line in summary_lines(result):

@@ -1,0 +1,77 @@
+"""Promote the renders a check left in its out folder to goldens, after verifying them.
+
+Each kept render's SHA-256 is checked against the folder's results.json; a
+frame whose checks failed in that run is refused, and so is a scene whose
+goldens came from another renderer unless --force is given.  Nothing is
+written unless everything selected can be; goldens change atomically, as
+with update.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness import accept
+from harness.cli._common import invocation
+from harness.golden import GoldenStore
+from harness.invocation import DEFAULT_GOLDEN
+from harness.results import summary_lines
+from harness.selection import Selection
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "selected",
+        nargs="*",
+        metavar="SCENE[/FRAME]",
+        help="scenes or single frames to accept (default: every failing or missing frame)",
+    )
+    parser.add_argument(
+        "--from",
+        dest="source",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="the --out folder of a check run (a downloaded CI artifact)",
+    )
+    parser.add_argument(
+        "--golden",
+        type=Path,
+        default=DEFAULT_GOLDEN,
+        metavar="DIR",
+        help="golden images (default: golden)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="accept even when the run's renderer differs from the goldens'",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    selection = Selection.parse(args.selected)
+    document = accept.read_results(args.source)
+    store = GoldenStore(args.golden)
+    force_hint = invocation(args).golden_only(
+        "accept", "--from", str(args.source), *args.selected, "--force"
+    )
+    planned = accept.plan(
+        args.source, document, selection, store, force=args.force, force_hint=force_hint
+    )
+    for note in planned.notes:
+        print(f"NOTE    {note}")
+    for refusal in planned.refusals:
+        print(f"REFUSED {refusal}")
+    if planned.refusals:
+        print(
+            f"accept: nothing written: {len(planned.refusals)} refused; "
+            "name the frames to accept to leave the others out"
+        )
+        return 1
+    if not planned.candidates:
+        print("accept: nothing to accept: no selected frame failed or was missing in that run")
+        return 0
+    for line in summary_lines(accept.promote(planned, store)):
+        print(line)
+    return 0
