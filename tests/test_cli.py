@@ -49,7 +49,11 @@ def test_check_passes_on_the_committed_goldens(
         "tolerance",
         "evidence",
         "update",
+        "explanation",
+        "accept_command",
+        "inputs",
     }
+    assert list(frame)[-3:] == ["explanation", "accept_command", "inputs"]  # new keys last
     assert frame["fast_path"] is True
     assert results["provenance"]["backend"] == "osmesa"
 
@@ -121,6 +125,100 @@ def test_update_rewrites_a_golden_whose_pixels_changed(
     assert status == 0
     assert "update: 0 added, 1 changed, 2 unchanged, 0 removed" in out
     assert main(["check", *project.args("--out", str(project.out))]) == 0
+
+
+def test_update_of_one_frame_writes_only_that_frame(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny", [0, 40, 90])
+    assert main(["update", *project.args()]) == 0
+    source = project.scenes / "tiny.py"
+    source.write_text(
+        source.read_text()
+        .replace("angle=angle", "angle=angle + (1 if angle in (40, 90) else 0)")
+        .replace("[0, 40, 90]", "[0, 40, 90, 120]")
+    )
+    before = project.snapshot()
+    manifest_before = json.loads((project.golden / "tiny" / "manifest.json").read_text())
+    capsys.readouterr()
+    status, out, _ = run(capsys, "update", "tiny/a040", "tiny/a120", *project.args())
+    assert status == 0, out
+    assert "ADDED   tiny/a120" in out
+    assert "CHANGED tiny/a040  against the old golden: differing=" in out
+    assert "update: 1 added, 1 changed, 0 unchanged, 0 removed" in out
+    after = project.snapshot()
+    for name in ("a000.png", "a000.depth.exr", "a090.png", "a090.depth.exr"):
+        assert after[f"tiny/{name}"] == before[f"tiny/{name}"]
+    assert after["tiny/a040.png"] != before["tiny/a040.png"]
+    manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
+    assert sorted(manifest["frames"]) == ["a000", "a040", "a090", "a120"]
+    for name in ("a000", "a090"):
+        assert manifest["frames"][name] == manifest_before["frames"][name]
+    status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
+    assert status == 1
+    assert [line.split()[1] for line in out.splitlines() if line.startswith("FAIL")] == [
+        "tiny/a090"
+    ]
+
+
+def test_update_of_one_frame_refuses_when_a_check_involving_it_fails(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    source = """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene, agree, differ
+
+        SCENE = Scene(
+            name="pairs",
+            size=(64, 64),
+            frames=[Pose(name=n, rotation=AxisAngle(axis=(0, 1, 0), angle=a))
+                    for n, a in [("a", 10), ("b", 20), ("c", 30)]],
+            checks=[differ("a", "b"), agree("b", "c")],  # b and c do not agree
+        )
+        """
+    project.write_script("pairs", source)
+    status, out, _ = run(capsys, "update", "pairs/c", *project.args())
+    assert status == 1
+    assert "FAIL    pairs: b:quaternion agree c:quaternion" in out
+    assert "goldens not written" in out and not (project.golden / "pairs").exists()
+    status, out, _ = run(capsys, "update", "pairs/a", *project.args())  # a's check holds
+    assert status == 0, out
+    assert sorted(p.name for p in (project.golden / "pairs").glob("*.png")) == ["a.png"]
+    status, _, err = run(capsys, "update", "pairs/z", *project.args())
+    assert status == 2 and "scene 'pairs' has no frame 'z'; its frames: a, b, c" in err
+
+
+def test_measured_and_failing_checks_keep_both_images_and_their_diff(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script(
+        "pairs",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene, agree, measure
+
+        SCENE = Scene(
+            name="pairs",
+            size=(64, 64),
+            frames=[Pose(name=n, rotation=AxisAngle(axis=(0, 1, 0), angle=a))
+                    for n, a in [("a", 10), ("b", 20)]],
+            checks=[measure("a", "b"), agree("a", "b:matrix"), agree("a", "a:matrix")],
+        )
+        """,
+    )
+    assert main(["check", *project.args("--out", str(project.out))]) == 1
+    capsys.readouterr()
+    results = json.loads((project.out / "results.json").read_text())
+    checks = {c["second"]: c for c in results["scenes"][0]["checks"]}
+    for second, status in (("b:quaternion", "measured"), ("b:matrix", "fail")):
+        assert checks[second]["status"] == status
+        evidence = checks[second]["evidence"]
+        first, other = read_png(Path(evidence["golden"]))[0], read_png(Path(evidence["actual"]))[0]
+        assert not np.array_equal(first, other)
+        assert Path(evidence["diff"]).is_file()
+    assert checks["a:matrix"]["evidence"]["actual"] is None  # a pass keeps nothing
 
 
 def test_a_regression_fails_with_evidence(

@@ -134,3 +134,21 @@ def test_discard_leaves_the_old_goldens_untouched(tmp_path: Path) -> None:
     assert any(p.name.startswith(".staged-") for p in (tmp_path / "scene").iterdir())
     update.discard()
     assert {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()} == before
+
+
+def test_keep_others_leaves_frames_not_staged_as_they_were(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1, "b": 2})
+    before = {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()}
+    old = store.manifest("scene")
+    update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE, keep_others=True)
+    assert update.add("b", image(3), {"seed": 3}) == UpdateOutcome.CHANGED
+    assert update.add("c", image(4), {"seed": 4}) == UpdateOutcome.ADDED
+    assert update.commit() == ()
+    after = {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()}
+    assert after["a.png"] == before["a.png"] and after["a.depth.exr"] == before["a.depth.exr"]
+    manifest = store.manifest("scene")
+    assert old is not None and manifest is not None
+    assert sorted(manifest.frames) == ["a", "b", "c"]
+    assert manifest.frames["a"] == old.frames["a"]
+    assert manifest.frames["b"].color_sha256 == image(3).color_sha256

@@ -15,7 +15,7 @@ from harness.compare import Tolerance, compare
 from harness.errors import RendererUnavailable
 from harness.golden import GoldenStore
 from harness.loader import Suite
-from harness.render import PyrenderRenderer, shared_renderer
+from harness.render import BACKGROUND, CUBE, MARKER, PyrenderRenderer, shared_renderer
 from harness.stage import FACE_COLORS
 
 PIVOT = (0.2, -0.1, 0.1)
@@ -140,3 +140,22 @@ def test_egl_backend_differs_from_osmesa_goldens_only_along_edges() -> None:
     )
     worst = float(result.stdout.strip())
     assert 0.0 < worst < 0.02, worst  # edges only: about 0.4% of a frame
+
+
+def test_segmentation_labels_exactly_what_the_render_covers(gl: PyrenderRenderer) -> None:
+    """The marker sits on the pivot, outside the cube here, so both objects show."""
+    pivot = (0.8, 0.3, 0.6)
+    transform = matrices.rotation_about(
+        matrices.matrix_from_axis_angle((0, 1, 0), 30, degrees=True), pivot
+    )
+    before = gl.render(transform, pivot, SIZE)
+    labels = gl.segment(transform, pivot, SIZE)
+    assert labels.shape == (256, 256) and labels.dtype == np.uint8
+    assert set(np.unique(labels)) == {BACKGROUND, CUBE, MARKER}
+    np.testing.assert_array_equal(labels > 0, before.depth > 0)
+    # the marker is white and lit; the cube's faces are saturated colours
+    marker = before.color[labels == MARKER].astype(int)
+    assert np.all(marker.max(axis=-1) - marker.min(axis=-1) < 10)
+    cube = before.color[labels == CUBE].astype(int)
+    assert np.all(cube.max(axis=-1) - cube.min(axis=-1) > 40)
+    assert gl.render(transform, pivot, SIZE).same_pixels(before)  # rendering is unaffected
