@@ -27,11 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from harness.compare import Tolerance
-from harness.errors import GoldenError, HarnessError, ImageFileError, UsageError
+from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError, UsageError
 from harness.evidence import actual_files, file_sha256
 from harness.golden import GoldenStore, SceneUpdate
 from harness.image import RenderedImage
 from harness.image_files import read_exr, read_png
+from harness.names import check_name
 from harness.provenance import Provenance
 from harness.results import SCHEMA_VERSION, FrameResult, RunResult, SceneResult, Status
 from harness.runner import against_old_golden
@@ -122,6 +123,21 @@ def plan(
     force_hint: str,
 ) -> Plan:
     """Everything ``accept`` would do with the run in ``folder``, verified, nothing written."""
+    try:
+        return _plan(folder, document, selection, store, force=force, force_hint=force_hint)
+    except (KeyError, TypeError, AttributeError) as exc:
+        raise UsageError(f"{folder / RESULTS}: malformed record ({exc!r})") from None
+
+
+def _plan(
+    folder: Path,
+    document: dict[str, Any],
+    selection: Selection,
+    store: GoldenStore,
+    *,
+    force: bool,
+    force_hint: str,
+) -> Plan:
     provenance = Provenance.from_dict(document["provenance"])
     scenes = {record["scene"]: record for record in document.get("scenes", [])}
     _check_selection(selection, scenes, folder / RESULTS)
@@ -227,6 +243,11 @@ def _candidate(folder: Path, scene: str, frame: dict[str, Any]) -> Candidate:
     hashes = evidence.get("actual_hashes")
     if not isinstance(hashes, dict) or frame.get("inputs") is None:
         raise Refused(f"{RESULTS} records no kept render (run check with this harness version)")
+    try:
+        check_name("scene", scene)
+        check_name("frame", frame["frame"])
+    except SceneError as exc:
+        raise Refused(f"{RESULTS} names {exc}") from None
     color, depth = actual_files(folder, scene, frame["frame"])
     try:
         tolerance = Tolerance(**frame["tolerance"])

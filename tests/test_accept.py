@@ -201,10 +201,31 @@ def test_bad_sources_and_selections_are_one_line_usage_errors(
     assert status == 2 and "no scene 'nope'; it has tiny" in err
     status, _, err = run(capsys, *accept("tiny/a999", project=project))
     assert status == 2 and "scene 'tiny' has no frame 'a999'" in err
-    (project.out / "results.json").write_text("{")
+    results_path = project.out / "results.json"
+    results = json.loads(results_path.read_text())
+    del results["scenes"][0]["frames"][1]["status"]
+    results_path.write_text(json.dumps(results))
+    status, _, err = run(capsys, *accept(project=project))
+    assert status == 2 and "results.json: malformed record (KeyError('status'))" in err
+    results_path.write_text("{")
     status, _, err = run(capsys, *accept(project=project))
     assert status == 2 and "results.json: cannot be read" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_name_that_would_leave_golden_is_refused(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    regressed(project, capsys)
+    results_path = project.out / "results.json"
+    results = json.loads(results_path.read_text())
+    results["scenes"][0]["frames"][1]["frame"] = "../../escape"
+    results_path.write_text(json.dumps(results))
+    before = project.snapshot()
+    status, out, _ = run(capsys, *accept(project=project))
+    assert status == 1
+    assert "REFUSED tiny/../../escape: results.json names frame name '../../escape' is not" in out
+    assert project.snapshot() == before and not (project.root / "escape.png").exists()
 
 
 def test_a_run_that_passed_has_nothing_to_accept(
