@@ -114,7 +114,7 @@ class GoldenStore:
             )
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             raise GoldenError(
-                f"{path}: corrupt manifest ({exc}); run `harness update {scene}`"
+                f"{path}: corrupt manifest ({exc})"
             ) from None
 
     def fast_match(

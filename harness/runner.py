@@ -135,7 +135,7 @@ def check_scene(
         manifest = store.manifest(scene.name)
     except GoldenError as exc:
         manifest = None
-        notes.append(str(exc))
+        notes.append(f"{exc}; regenerate with: {hints.command('update', scene.name)}")
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)

@@ -91,3 +91,24 @@ def test_python_m_harness_hints_name_python_m_harness_and_run(project: Project) 
     )
     assert pasted.returncode == 0, pasted.stdout + pasted.stderr
     assert "ADDED   tiny/a000" in pasted.stdout
+
+
+def test_pasted_regenerate_hints_work(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    """A damaged golden file, and a damaged manifest: each hint, pasted, repairs it."""
+    project.write_scene("tiny", [0, 40])
+    project.write_scene("other", [0])
+    assert main(["update", *project.args()]) == 0
+    damaged = project.golden / "tiny" / "a040.png"
+    damaged.write_bytes(damaged.read_bytes()[:60])
+    (project.golden / "other" / "manifest.json").write_text("{")
+    capsys.readouterr()
+    assert main(["check", *project.args("--out", str(project.out))], program="harness") == 1
+    out = capsys.readouterr().out
+    hints = [
+        line.split("regenerate with: ")[1] for line in out.splitlines() if "regenerate with" in line
+    ]
+    assert len(hints) == 2 and all(" --golden " in hint for hint in hints)
+    for hint in hints:
+        assert run_pasted(hint, "harness") == 0
+    assert main(["check", *project.args("--out", str(project.out))]) == 0
+    capsys.readouterr()
