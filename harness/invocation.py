@@ -32,6 +32,7 @@ class Invocation:
     scenes: Path = DEFAULT_SCENES
     golden: Path = DEFAULT_GOLDEN
     backend: str = ""  # "" : the default
+    out: Path | None = None  # the folder whose results.json ``accept --from`` reads
 
     def command(self, *words: str, suite: bool = True, backend: bool = True) -> str:
         """``program words… [--scenes S] [--golden G] [--backend B]`` as one shell line.
@@ -47,6 +48,13 @@ class Invocation:
         if backend and self.backend and self.backend != default_backend():
             line += ["--backend", shlex.quote(self.backend)]
         return " ".join(line)
+
+    def accept(self, label: str) -> str:
+        """The command that accepts ``label``'s kept render; ``""`` when no results file is
+        written for ``accept`` to read (the pytest plugin)."""
+        if self.out is None:
+            return ""
+        return self.golden_only("accept", "--from", str(self.out), label)
 
     def golden_only(self, *words: str) -> str:
         """A command that takes ``--golden`` but neither ``--scenes`` nor ``--backend``."""

@@ -79,7 +79,7 @@ def judge_frame(
             result,
             evidence=found,
             inputs=frame.inputs(),
-            accept_command=hints.golden_only("accept", "--from", str(evidence.root), label),
+            accept_command=hints.accept(label),
         )
 
     paths = store.paths(scene.name, frame.name)

@@ -6,6 +6,7 @@ not share this one, and a fork of a process with an llvmpipe context hangs.
 
 from __future__ import annotations
 
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -53,7 +54,11 @@ def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) 
     assert result.returncode == 1
     assert "2 failed" in result.stdout
     assert "MISSING tiny/a000  no golden" in result.stdout
-    assert "harness update tiny" in result.stdout
+    assert "accept with" not in result.stdout  # the plugin writes no results.json to accept from
+    hint = result.stdout.split("create it with: ")[1].split("  ")[0].splitlines()[0]
+    assert hint.startswith("harness update tiny/a000 --scenes ")
+    assert main(shlex.split(hint)[1:]) == 0  # pasted, it works from anywhere
+    assert (scratch / "golden" / "tiny" / "a000.png").is_file()
 
 
 def test_options_point_at_other_folders(scratch: Path) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from harness.cli._common import add_suite_arguments, invocation, load_selected, print_report
@@ -37,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
         GoldenStore(args.golden),
         shared_renderer(args.backend),
         evidence,
-        hints=invocation(args),
+        hints=replace(invocation(args), out=args.out),
     )
     results_path = args.out / "results.json"
     write_results(result, results_path)
