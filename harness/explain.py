@@ -64,8 +64,9 @@ class Explanation:
     """What changed for a failing frame: its inputs, the renderer, and which objects moved.
 
     ``inputs_recorded`` is false when the manifest holds no inputs for the frame;
-    ``cube_pixels`` and ``marker_pixels`` count the differing pixels of each
-    object (a pixel may count for both).
+    ``cube_pixels`` and ``marker_pixels`` count the failing pixels (colour,
+    coverage or depth) of each object, by :func:`moved_objects`'s rule (a
+    pixel may count for both).
     """
 
     inputs_recorded: bool

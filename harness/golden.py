@@ -113,9 +113,7 @@ class GoldenStore:
                 frames={k: ManifestEntry(**v) for k, v in document["frames"].items()},
             )
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
-            raise GoldenError(
-                f"{path}: corrupt manifest ({exc})"
-            ) from None
+            raise GoldenError(f"{path}: corrupt manifest ({exc})") from None
 
     def fast_match(
         self, manifest: Manifest | None, scene: str, frame: str, image: RenderedImage

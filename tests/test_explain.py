@@ -94,6 +94,8 @@ def test_explanation_text_says_unchanged_or_changed_and_what_moved() -> None:
         "moved: cube and pivot marker (cube 1px, pivot marker 2px)"
     )
     assert changed.to_dict()["text"] == changed.text()
+    unknown = Explanation(inputs_recorded=False)
+    assert unknown.text() == "inputs not recorded in the manifest; moved: neither object"
 
 
 # ------------------------------------------------------------- what moved
