@@ -106,6 +106,13 @@ def test_update_rewrites_only_what_changed_and_removes_what_is_gone(
     project.write_scene("tiny", [0, 45, 180])  # a040 -> a045 (new), a090 removed, a180 added
     _, out, _ = run(capsys, "update", *project.args())
     assert "update: 2 added, 0 changed, 1 unchanged, 2 removed" in out
+    named = [line for line in out.splitlines() if line.split()[0] in ("ADDED", "REMOVED")]
+    assert named == [
+        "ADDED   tiny/a045",
+        "ADDED   tiny/a180",
+        "REMOVED tiny/a040",
+        "REMOVED tiny/a090",
+    ]
     names = sorted(p.name for p in (project.golden / "tiny").glob("*.png"))
     assert names == ["a000.png", "a045.png", "a180.png"]
     manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
