@@ -213,7 +213,7 @@ def peak_signal_noise_ratio_where_changed(
     if box is None:
         return math.inf
     top, bottom, left, right = box
-    inside = peak_signal_noise_ratio(  # type: ignore[no-untyped-call]
+    inside = peak_signal_noise_ratio(
         first[top:bottom, left:right], second[top:bottom, left:right], data_range=255
     )
     area = first.shape[0] * first.shape[1]
@@ -245,7 +245,7 @@ def structural_similarity_where_changed(
     # data needed by those windows: 2r around the changes, within the image
     y0, y1 = max(top - 2 * r, 0), min(bottom + 2 * r, height)
     x0, x1 = max(left - 2 * r, 0), min(right + 2 * r, width)
-    _, ssim_map = structural_similarity(  # type: ignore[no-untyped-call]
+    _, ssim_map = structural_similarity(
         first[y0:y1, x0:x1], second[y0:y1, x0:x1], channel_axis=-1, data_range=255, full=True
     )
     # window centres that touch a change, within skimage's valid area

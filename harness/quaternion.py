@@ -89,10 +89,11 @@ class Quaternion:
                 return
             self._q = as_floats(value, "quaternion", trailing=(4,))
         elif len(components) == 4:
-            parts = [
-                as_floats(c, name)  # type: ignore[arg-type]
-                for c, name in zip(components, "wxyz", strict=True)
-            ]
+            parts = []
+            for c, name in zip(components, "wxyz", strict=True):
+                if isinstance(c, Quaternion):
+                    raise ValueError(f"{name}: expected numbers, got a Quaternion")
+                parts.append(as_floats(c, name))
             shape = broadcast_shape("quaternion components", *parts)
             self._q = np.stack([np.broadcast_to(p, shape) for p in parts], axis=-1)
         else:

@@ -55,8 +55,8 @@ class Stage:
         import trimesh
 
         cube = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
-        normals = np.rint(cube.face_normals).astype(int)
-        colors = np.array([(*FACE_COLORS[tuple(int(c) for c in n)], 255) for n in normals])  # type: ignore[index]
+        normals = np.rint(cube.face_normals).astype(int).tolist()
+        colors = np.array([(*FACE_COLORS[(x, y, z)], 255) for x, y, z in normals])
         cube.visual.face_colors = colors.astype(np.uint8)
         marker = trimesh.creation.icosphere(subdivisions=2, radius=MARKER_RADIUS)
         marker.visual.face_colors = np.array([255, 255, 255, 255], dtype=np.uint8)

@@ -139,7 +139,8 @@ def test_a_regression_fails_with_evidence(
     assert status == 1
     line = next(line for line in out.splitlines() if line.startswith("FAIL"))
     assert "tiny/a040" in line
-    assert "differing=" in line and "ssim=" in line
+    assert "differing=" in line
+    assert "ssim=" in line
     for name in ("a040.actual.png", "a040.expected.png", "a040.diff.png"):
         assert (project.out / "tiny" / name).is_file()
         assert str(project.out / "tiny" / name) in line or name.endswith("expected.png")
@@ -191,7 +192,8 @@ def test_corrupt_golden_is_an_error_naming_the_file(
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
     line = next(line for line in out.splitlines() if "tiny/a040" in line)
-    assert line.startswith("ERROR") and str(damaged) in line
+    assert line.startswith("ERROR")
+    assert str(damaged) in line
 
 
 def test_golden_of_the_wrong_size_is_an_error_naming_the_file(
@@ -278,7 +280,9 @@ def test_nan_or_zero_axis_is_an_error_naming_scene_and_frame(
 def test_unknown_scene_exits_2_and_lists_the_known_ones(capsys: pytest.CaptureFixture[str]) -> None:
     status, _, err = run(capsys, "check", "nope")
     assert status == 2
-    assert "unknown scene 'nope'" in err and "spin" in err and "gimbal_lock" in err
+    assert "unknown scene 'nope'" in err
+    assert "spin" in err
+    assert "gimbal_lock" in err
 
 
 def test_scene_name_that_would_escape_golden_is_rejected(
@@ -342,7 +346,8 @@ def test_render_writes_every_frame(capsys: pytest.CaptureFixture[str], project: 
     )
     assert status == 0
     assert "render: 12 images written" in text
-    assert (out / "a040.png").is_file() and (out / "a040.euler.png").is_file()
+    assert (out / "a040.png").is_file()
+    assert (out / "a040.euler.png").is_file()
     first, _ = read_png(out / "a040.png")
     second, _ = read_png(out / "a040.matrix.png")
     assert np.array_equal(first, second)
@@ -353,7 +358,8 @@ def test_diff_of_identical_files_passes(capsys: pytest.CaptureFixture[str], stor
     golden = Path(__file__).resolve().parent.parent / "golden" / "spin" / "inside_030.png"
     status, out, _ = run(capsys, "diff", str(golden), str(golden))
     assert status == 0
-    assert "PASS" in out and "0 pixels (0%) over 1e-06" in out
+    assert "PASS" in out
+    assert "0 pixels (0%) over 1e-06" in out
 
 
 def test_diff_of_different_files_fails_and_writes_a_diff(
@@ -389,7 +395,8 @@ def test_diff_of_unreadable_file_exits_2(
     assert status == 2
     assert str(junk) in err
     status, _, err = run(capsys, "diff", str(tmp_path / "none.png"), str(junk))
-    assert status == 2 and "no such file" in err
+    assert status == 2
+    assert "no such file" in err
 
 
 def test_diff_of_different_sizes_fails(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
@@ -397,7 +404,8 @@ def test_diff_of_different_sizes_fails(capsys: pytest.CaptureFixture[str], tmp_p
     write_png(tmp_path / "b.png", np.zeros((8, 9, 3), np.uint8))
     status, out, _ = run(capsys, "diff", str(tmp_path / "a.png"), str(tmp_path / "b.png"))
     assert status == 1
-    assert "8x8x3" in out and "9x8x3" in out
+    assert "8x8x3" in out
+    assert "9x8x3" in out
 
 
 def test_internal_errors_are_one_line_not_a_traceback(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -43,10 +44,12 @@ def edited(
 def test_identical_frames_pass_with_perfect_scores() -> None:
     a = frame()
     result = compare(a, frame(), Tolerance())
-    assert result.passed and result.reasons == ()
+    assert result.passed
+    assert result.reasons == ()
     m = result.metrics
     assert (m.differing_pixels, m.max_color_error, m.max_depth_error, m.rms) == (0, 0, 0.0, 0.0)
-    assert math.isinf(m.psnr) and m.ssim == 1.0
+    assert math.isinf(m.psnr)
+    assert m.ssim == 1.0
     assert m.to_dict()["psnr"] is None
 
 
@@ -74,7 +77,8 @@ def test_coverage_change_counts_as_differing() -> None:
     a = frame()
     b = edited(a, depth={(2, 3): 7.0})  # geometry where a has background
     m = compare(b, a, Tolerance()).metrics
-    assert m.coverage_mismatch == 1 and m.differing_pixels == 1
+    assert m.coverage_mismatch == 1
+    assert m.differing_pixels == 1
 
 
 def test_depth_alone_fails_a_frame() -> None:
@@ -104,16 +108,16 @@ def test_diff_image_marks_colour_and_depth_differences() -> None:
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "message"),
+    ("make", "message"),
     [
-        ({"color_threshold": 300}, "color_threshold"),
-        ({"max_differing_pixels": -1}, "max_differing_pixels"),
-        ({"max_depth_error": float("nan")}, "max_depth_error"),
+        (lambda: Tolerance(color_threshold=300), "color_threshold"),
+        (lambda: Tolerance(max_differing_pixels=-1), "max_differing_pixels"),
+        (lambda: Tolerance(max_depth_error=float("nan")), "max_depth_error"),
     ],
 )
-def test_tolerance_rejects_nonsense(kwargs: dict[str, float], message: str) -> None:
+def test_tolerance_rejects_nonsense(make: Callable[[], Tolerance], message: str) -> None:
     with pytest.raises(ValueError, match=message):
-        Tolerance(**kwargs)
+        make()
 
 
 def test_rendered_image_checks_its_arrays() -> None:

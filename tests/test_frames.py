@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harness.frames import Composed, Difference, DoubleCover, Interpolated, Pose
+from harness.frames import Composed, Difference, DoubleCover, Frame, Interpolated, Pose
 from harness.loader import Suite
 from harness.rotations import AxisAngle, Euler
 
@@ -36,9 +36,9 @@ def test_suite_poses_that_must_agree_agree_to_1e12(suite: Suite) -> None:
         Difference(name="f", start=TURN, end=OTHER, pivot=PIVOT),
     ],
 )
-def test_every_pose_is_rigid_and_fixes_the_pivot(frame: object) -> None:
-    poses = frame.transforms()  # type: ignore[attr-defined]
-    assert tuple(poses) == frame.representations  # type: ignore[attr-defined]
+def test_every_pose_is_rigid_and_fixes_the_pivot(frame: Frame) -> None:
+    poses = frame.transforms()
+    assert tuple(poses) == frame.representations
     for pose in poses.values():
         rotation = pose[:3, :3]
         np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)

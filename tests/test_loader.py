@@ -7,13 +7,13 @@ from pathlib import Path
 import pytest
 
 from harness.errors import SceneError
-from harness.loader import load_scene, load_suite
+from harness.loader import Suite, load_scene, load_suite
 from tests.conftest import Project
 
 
-def test_project_scenes_all_load(suite: object) -> None:
-    assert suite.failures == ()  # type: ignore[attr-defined]
-    assert sorted(suite.names) == [  # type: ignore[attr-defined]
+def test_project_scenes_all_load(suite: Suite) -> None:
+    assert suite.failures == ()
+    assert sorted(suite.names) == [
         "composition", "double_cover", "euler_sweep", "gimbal_lock", "slerp", "spin",
     ]  # fmt: skip
 

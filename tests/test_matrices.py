@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 import trimesh.transformations as tt
 from hypothesis import assume, given
 from hypothesis import strategies as st
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from harness import matrices, quaternion
@@ -25,6 +27,7 @@ from harness.matrices import (
     translation,
 )
 from harness.quaternion import Quaternion, nlerp, slerp
+from harness.types import FloatArray
 from tests.strategies import angles, axes, degrees, points, random_unit, unit_quaternions
 
 TOL = 1e-12
@@ -175,7 +178,9 @@ def test_gram_schmidt_refuses_collapsed_basis() -> None:
 
 
 @pytest.mark.parametrize("interpolate", [matrix_lerp, basis_slerp])
-def test_lerp_variants_are_rotations_and_exact_only_at_endpoints(interpolate: object) -> None:
+def test_lerp_variants_are_rotations_and_exact_only_at_endpoints(
+    interpolate: Callable[[ArrayLike, ArrayLike, ArrayLike], FloatArray],
+) -> None:
     a, b = random_unit(200, seed=6), random_unit(200, seed=7)
     keep = a.angle_to(b) < 2.5  # lerp of matrices collapses near 180°
     ra, rb = a.to_matrix()[keep], b.to_matrix()[keep]
@@ -216,7 +221,7 @@ def test_nlerp_is_not_matrix_lerp() -> None:
         (lambda: gram_schmidt(np.eye(4)), "matrix"),
     ],
 )
-def test_bad_input_names_the_argument(call: object, message: str) -> None:
+def test_bad_input_names_the_argument(call: Callable[[], object], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         call()
 

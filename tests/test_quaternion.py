@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -38,7 +39,7 @@ def unity_euler_as_scipy(x: float, y: float, z: float) -> Rotation:
 def test_components_and_array_construction_agree() -> None:
     q = Quaternion(1.0, 2.0, 3.0, 4.0)
     assert q == Quaternion([1.0, 2.0, 3.0, 4.0])
-    assert (q.w, q.x, q.y, q.z) == (1.0, 2.0, 3.0, 4.0)
+    assert [float(c) for c in (q.w, q.x, q.y, q.z)] == [1.0, 2.0, 3.0, 4.0]
     np.testing.assert_array_equal(q.vector, [2.0, 3.0, 4.0])
     assert q.shape == ()
 
@@ -352,7 +353,7 @@ def test_difference_takes_a_to_b(a: Quaternion, b: Quaternion) -> None:
 # ------------------------------------------------------------ interpolation
 def scipy_slerp(a: Quaternion, b: Quaternion, t: float) -> np.ndarray:
     ra, rb = scipy_rotation(a), scipy_rotation(b)
-    return (ra * Rotation.from_rotvec(t * (ra.inv() * rb).as_rotvec())).as_matrix()
+    return np.asarray((ra * Rotation.from_rotvec(t * (ra.inv() * rb).as_rotvec())).as_matrix())
 
 
 @given(unit_quaternions(), unit_quaternions(), st.floats(0, 1))
@@ -464,12 +465,16 @@ def test_norm_drift_over_many_compositions() -> None:
         (lambda: Quaternion([1.0, np.inf, 0.0, 0.0]), "finite"),
         (lambda: Quaternion.from_axis_angle([1, 0, 0], np.nan), "angle"),
         (lambda: Quaternion([1.0, 2.0, 3.0]), r"\(\.\.\., 4\)"),
-        (lambda: Quaternion(1.0, 2.0), "Quaternion\\(w, x, y, z\\)"),
+        # two components, which no overload takes: that is the point
+        (lambda: Quaternion(1.0, 2.0), "Quaternion\\(w, x, y, z\\)"),  # type: ignore[call-overload]
         (lambda: Quaternion.identity().rotate([1.0, 2.0]), "points"),
         (lambda: rotation_about(Quaternion.identity(), [1.0, 2.0]), "pivot"),
         (lambda: Quaternion.from_matrix(np.diag([1.0, 1.0, -1.0])), "reflection"),
         (lambda: Quaternion.from_matrix(2 * np.eye(3)), "not a rotation"),
-        (lambda: Quaternion.from_matrix([[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]), "not a rotation"),
+        (
+            lambda: Quaternion.from_matrix([[1.0, 0.1, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+            "not a rotation",
+        ),
         (lambda: Quaternion.from_matrix(np.eye(2)), "matrix"),
         (lambda: Quaternion.from_euler(0, 0, 0, order="XYX"), "order"),
         (lambda: Quaternion.from_euler(0, np.inf, 0), "y"),
@@ -477,6 +482,6 @@ def test_norm_drift_over_many_compositions() -> None:
         (lambda: Quaternion(np.ones(3), np.ones(2), 0.0, 0.0), "broadcast"),
     ],
 )
-def test_bad_input_names_the_argument(call: object, message: str) -> None:
+def test_bad_input_names_the_argument(call: Callable[[], object], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         call()

@@ -37,8 +37,10 @@ def pose(axis: tuple[float, float, float], angle: float) -> np.ndarray:
 
 def test_render_returns_colour_and_depth(gl: PyrenderRenderer) -> None:
     image = gl.render(pose((1, 1, 0), 30), PIVOT, SIZE)
-    assert image.color.shape == (256, 256, 3) and image.color.dtype == np.uint8
-    assert image.depth.shape == (256, 256) and image.depth.dtype == np.float32
+    assert image.color.shape == (256, 256, 3)
+    assert image.color.dtype == np.uint8
+    assert image.depth.shape == (256, 256)
+    assert image.depth.dtype == np.float32
     covered = image.depth > 0
     assert 0.02 < covered.mean() < 0.5  # a cube, not an empty or full frame
     assert np.all(image.color[~covered] == 0)  # black background
@@ -47,7 +49,8 @@ def test_render_returns_colour_and_depth(gl: PyrenderRenderer) -> None:
 def test_one_renderer_per_process_and_backend_renders_every_size(gl: PyrenderRenderer) -> None:
     assert shared_renderer("osmesa") is gl
     small = gl.render(pose((1, 1, 0), 30), PIVOT, (64, 48))
-    assert small.color.shape == (48, 64, 3) and small.depth.shape == (48, 64)
+    assert small.color.shape == (48, 64, 3)
+    assert small.depth.shape == (48, 64)
     again = gl.render(pose((1, 1, 0), 30), PIVOT, SIZE)
     assert again.same_pixels(gl.render(pose((1, 1, 0), 30), PIVOT, SIZE))
 
@@ -92,10 +95,12 @@ def test_provenance_describes_the_machine(gl: PyrenderRenderer) -> None:
     provenance = gl.provenance
     assert provenance.backend == "osmesa"
     assert "llvmpipe" in provenance.gl_renderer or provenance.gl_renderer
-    assert provenance.mesa_version and provenance.mesa_version in provenance.gl_version
+    assert provenance.mesa_version
+    assert provenance.mesa_version in provenance.gl_version
     assert provenance.pyrender == "0.1.45"
     assert provenance.pyopengl.startswith("3.1.")
-    assert provenance.cpu_vendor and provenance.numpy
+    assert provenance.cpu_vendor
+    assert provenance.numpy
 
 
 def test_backend_cannot_change_once_opengl_is_loaded(gl: PyrenderRenderer) -> None:

@@ -28,7 +28,9 @@ AXES = {
 
 
 def scene_named(suite: Suite, name: str) -> LoadedScene:
-    return next(s for s in suite.scenes if s.scene.name == name)
+    loaded = suite.get(name)
+    assert loaded is not None, f"no scene {name!r} in scenes/"
+    return loaded
 
 
 def judged(loaded: LoadedScene, store: GoldenStore, frame_name: str, pose: np.ndarray) -> Status:
@@ -98,9 +100,11 @@ def test_gimbal_lock_frames_render_identically_and_families_differ(
     result = check_scene(loaded.scene, loaded.script, store, shared_renderer("osmesa"), None)
     across = [c for c in result.checks if c.first.frame != c.second.frame]
     agreeing = [c for c in across if c.expect == "agree"]
-    assert len(agreeing) == 6 and all(c.identical and c.status == Status.PASS for c in agreeing)
+    assert len(agreeing) == 6
+    assert all(c.identical and c.status == Status.PASS for c in agreeing)
     differing = [c for c in across if c.expect == "differ"]
-    assert differing and all(c.status == Status.PASS and not c.identical for c in differing)
+    assert differing
+    assert all(c.status == Status.PASS and not c.identical for c in differing)
 
 
 def test_gimbal_lock_euler_triple_differs_but_renders_the_same(suite: Suite) -> None:
@@ -130,8 +134,14 @@ def test_slerp_report_shows_the_lerps_drifting_mid_way(suite: Suite, store: Gold
     assert all(c.metrics is not None for c in measured)
     assert max(c.metrics.differing_pixels for c in measured if c.metrics) > 100
     required = [c for c in result.checks if c.expect == "agree"]
-    assert required and all(c.status == Status.PASS for c in required)
-    gaps = {(c.first.frame, c.second.representation): c.rotation_gap_deg for c in result.checks}
+    assert required
+    assert all(c.status == Status.PASS for c in required)
+    gaps = {
+        (c.first.frame, c.second.representation): c.rotation_gap_deg
+        for c in result.checks
+        if c.rotation_gap_deg is not None
+    }
+    assert len(gaps) == len(result.checks)  # every pair rendered, so every gap is known
     assert all(gaps[(f"t{k:02d}of8", "matrix_slerp")] < 1e-9 for k in range(9))
     for k in (1, 2, 3):  # nlerp lags, then leads, by the same angle: symmetric about t = ½
         assert gaps[(f"t{k:02d}of8", "nlerp")] > 1.0
@@ -145,5 +155,7 @@ def test_images_are_released_as_soon_as_no_check_needs_them(suite: Suite) -> Non
     for rendered in render_frames(scene, shared_renderer("osmesa")):
         book.add(rendered)
         held.append(len(book.images))
-    assert book.due == {} and book.images == {} and book.transforms == {}
+    assert book.due == {}
+    assert book.images == {}
+    assert book.transforms == {}
     assert max(held) <= 3  # the first frame of each family waits for its siblings

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import pytest
 
 from harness.errors import SceneError
-from harness.frames import Interpolated, Pose
+from harness.frames import Frame, Interpolated, Pose
 from harness.rotations import AxisAngle
 from harness.scene import Expect, ImageRef, Scene, agree, differ, measure
 
@@ -27,7 +29,7 @@ def test_default_checks_make_every_representation_agree_with_the_primary() -> No
 
 
 def test_explicit_checks_resolve_frames_and_representations() -> None:
-    frames = [Interpolated(name="t", start=TURN, end=TURN, t=0.5), pose("p")]
+    frames: list[Frame] = [Interpolated(name="t", start=TURN, end=TURN, t=0.5), pose("p")]
     scene = Scene(
         name="s",
         frames=frames,
@@ -35,28 +37,35 @@ def test_explicit_checks_resolve_frames_and_representations() -> None:
     )
     first, second, third = scene.resolved_checks
     assert (first.first, first.second) == (ImageRef("t", "slerp"), ImageRef("p", "quaternion"))
-    assert second.expect is Expect.DIFFER and second.first == ImageRef("t", "nlerp")
+    assert second.expect is Expect.DIFFER
+    assert second.first == ImageRef("t", "nlerp")
     assert third.expect is Expect.MEASURE
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "message"),
+    ("declare", "message"),
     [
-        ({"name": "Bad Name", "frames": [pose("a")]}, "scene name 'Bad Name' is not allowed"),
-        ({"name": "s", "frames": []}, "has no frames"),
-        ({"name": "s", "frames": [pose("a"), pose("a")]}, "frame 'a' is declared twice"),
-        ({"name": "s", "frames": [pose("../a")]}, "frame name '../a' is not allowed"),
-        ({"name": "s", "frames": [pose("a")], "checks": [agree("a", "b")]}, "unknown frame 'b'"),
         (
-            {"name": "s", "frames": [pose("a")], "checks": [agree("a", "a:slerp")]},
+            lambda: Scene(name="Bad Name", frames=[pose("a")]),
+            "scene name 'Bad Name' is not allowed",
+        ),
+        (lambda: Scene(name="s", frames=[]), "has no frames"),
+        (lambda: Scene(name="s", frames=[pose("a"), pose("a")]), "frame 'a' is declared twice"),
+        (lambda: Scene(name="s", frames=[pose("../a")]), "frame name '../a' is not allowed"),
+        (
+            lambda: Scene(name="s", frames=[pose("a")], checks=[agree("a", "b")]),
+            "unknown frame 'b'",
+        ),
+        (
+            lambda: Scene(name="s", frames=[pose("a")], checks=[agree("a", "a:slerp")]),
             "has no representation 'slerp'",
         ),
-        ({"name": "s", "frames": [pose("a")], "size": (8, 8)}, "size must be"),
+        (lambda: Scene(name="s", frames=[pose("a")], size=(8, 8)), "size must be"),
     ],
 )
-def test_invalid_scenes_name_what_is_wrong(kwargs: dict[str, object], message: str) -> None:
+def test_invalid_scenes_name_what_is_wrong(declare: Callable[[], Scene], message: str) -> None:
     with pytest.raises(SceneError, match=message):
-        Scene(**kwargs)
+        declare()
 
 
 def test_agreement_tolerance_defaults_to_the_golden_tolerance() -> None:
