@@ -22,7 +22,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from harness.atomic import write_text_atomically
+from harness.atomic import STAGED_PATTERN, staged_path, write_text_atomically
 from harness.compare import Tolerance
 from harness.errors import GoldenError, ImageFileError, SceneError
 from harness.image import RenderedImage
@@ -164,7 +164,7 @@ class SceneUpdate:
             self.old = None  # every frame is rewritten, and the manifest with them
         self.created_folder = not self.folder.exists()
         if not self.created_folder:  # leftovers of an update that was killed mid-way
-            for leftover in self.folder.glob(".staged-*"):
+            for leftover in self.folder.glob(STAGED_PATTERN):
                 leftover.unlink()
         self.entries: dict[str, ManifestEntry] = {}
         self.staged: list[tuple[Path, Path]] = []
@@ -179,7 +179,7 @@ class SceneUpdate:
             self.outcomes[frame] = UpdateOutcome.UNCHANGED
             return UpdateOutcome.UNCHANGED
         self.folder.mkdir(parents=True, exist_ok=True)
-        staged_color, staged_depth = _staged(paths.color), _staged(paths.depth)
+        staged_color, staged_depth = staged_path(paths.color), staged_path(paths.depth)
         metadata = {
             "scene": self.scene,
             "frame": frame,
@@ -274,11 +274,3 @@ def _written_sha256(path: Path) -> str:
     if digest is None:
         raise GoldenError(f"{path}: was just written but cannot be read back")
     return digest
-
-
-def _staged(path: Path) -> Path:
-    """The hidden name a file is written under before it is renamed to ``path``.
-
-    It keeps the extension, which is how OpenImageIO picks the format.
-    """
-    return path.with_name(f".staged-{path.name}")

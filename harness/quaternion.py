@@ -224,7 +224,7 @@ class Quaternion:
 
     def inverse(self) -> Quaternion:
         """q⁻¹ = q* / |q|², so that q·q⁻¹ = 1.  Raises for a zero quaternion."""
-        squared = self._nonzero_norm_squared("inverse")
+        squared = _nonzero(self._norm_squared(), "inverse")
         return Quaternion._wrap(self._q * _CONJUGATE / squared[..., None])
 
     def normalized(self) -> Quaternion:
@@ -233,7 +233,7 @@ class Quaternion:
         A quaternion already unit to within rounding (|q| − 1 within 4 eps) is
         returned unchanged, so normalising is idempotent and exact on unit input.
         """
-        norm = np.sqrt(self._nonzero_norm_squared("normalized"))
+        norm = np.sqrt(_nonzero(self._norm_squared(), "normalized"))
         already = np.abs(norm - 1.0) <= 4 * _EPS
         if np.all(already):
             return self
@@ -243,10 +243,9 @@ class Quaternion:
         """Boolean array: is | |q| − 1 | within ``atol``?"""
         return np.asarray(np.abs(self.norm() - 1.0) <= atol)
 
-    def _nonzero_norm_squared(self, operation: str) -> FloatArray:
+    def _norm_squared(self) -> FloatArray:
+        """|q|², shape ``(...)``."""
         squared: FloatArray = np.einsum("...i,...i->...", self._q, self._q)
-        if np.any(squared == 0.0):
-            raise ValueError(f"{operation}: the zero quaternion has no {operation}")
         return squared
 
     # --------------------------------------------------------------- rotation
@@ -459,9 +458,15 @@ _X_AXIS = np.array([1.0, 0.0, 0.0])
 
 
 def _nonzero(squared_norm: FloatArray, operation: str) -> FloatArray:
-    """``squared_norm``, or ``ValueError`` if any quaternion in it is zero (checked per block)."""
+    """``squared_norm``, or ``ValueError`` naming ``operation`` if any quaternion in it is zero.
+
+    The one zero check of this module: the methods call it on whole arrays, the
+    block kernels on each block.
+    """
     if not squared_norm.all():
-        raise ValueError(f"{operation}: the zero quaternion has no rotation (it has no inverse)")
+        raise ValueError(
+            f"{operation}: undefined for the zero quaternion (it has no rotation and no inverse)"
+        )
     return squared_norm
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
 from harness.scene import Expect, ImageRef
@@ -184,7 +185,9 @@ class SceneResult:
     """Everything one scene produced; ``error`` is set when the scene could not run at all.
 
     For ``update``, ``written`` says whether the scene's goldens were swapped in,
-    and ``removed`` names the frames whose goldens were deleted.
+    and ``removed`` names the frames whose goldens were deleted.  ``description``
+    is the scene's own (:attr:`harness.scene.Scene.description`), "" when the
+    script did not load.
     """
 
     scene: str
@@ -195,6 +198,7 @@ class SceneResult:
     written: bool = False
     removed: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
+    description: str = ""
 
     @property
     def failed(self) -> bool:
@@ -219,6 +223,7 @@ class SceneResult:
             "removed": list(self.removed),
             "frames": [f.to_dict() for f in self.frames],
             "checks": [c.to_dict() for c in self.checks],
+            "description": self.description,
         }
 
 
@@ -230,7 +235,7 @@ class RunResult:
 
     @property
     def exit_code(self) -> int:
-        return 1 if any(s.failed for s in self.scenes) else 0
+        return EXIT_FAILED if any(s.failed for s in self.scenes) else EXIT_OK
 
     def counts(self) -> dict[str, dict[str, int]]:
         frames = [f for s in self.scenes for f in s.frames]
@@ -256,10 +261,10 @@ class RunResult:
 def summary_lines(run: RunResult) -> list[str]:
     """The run's closing summary: for ``update`` a line per written scene, then the total."""
     if run.command == "update":
-        written = [s for s in run.scenes if s.updated is not None]
-        total = sum((s.updated for s in written if s.updated), UpdateCounts())
+        written = [(s.scene, s.updated) for s in run.scenes if s.updated is not None]
+        total = sum((counts for _, counts in written), UpdateCounts())
         return [
-            *(f"updated {s.scene}: {s.updated.summary()}" for s in written if s.updated),
+            *(f"updated {scene}: {counts.summary()}" for scene, counts in written),
             f"update: {total.summary()}; {sum(s.failed for s in run.scenes)} scenes not written",
         ]
     counts = run.counts()

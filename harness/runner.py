@@ -114,6 +114,7 @@ def check_scene(
         frames=tuple(frames),
         checks=tuple(checks),
         notes=tuple(notes),
+        description=scene.description,
     )
 
 
@@ -139,7 +140,11 @@ def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Rende
                 result = replace(result, status=Status.PASS, update=change)
             frames.append(result)
         outcome = SceneResult(
-            scene=scene.name, script=str(script), frames=tuple(frames), checks=tuple(checks)
+            scene=scene.name,
+            script=str(script),
+            frames=tuple(frames),
+            checks=tuple(checks),
+            description=scene.description,
         )
         if outcome.failed:
             staging.discard()

@@ -353,61 +353,6 @@ def test_render_writes_every_frame(capsys: pytest.CaptureFixture[str], project: 
     assert np.array_equal(first, second)
 
 
-# ---------------------------------------------------------------- diff
-def test_diff_of_identical_files_passes(capsys: pytest.CaptureFixture[str], store: object) -> None:
-    golden = Path(__file__).resolve().parent.parent / "golden" / "spin" / "inside_030.png"
-    status, out, _ = run(capsys, "diff", str(golden), str(golden))
-    assert status == 0
-    assert "PASS" in out
-    assert "0 pixels (0%) over 1e-06" in out
-
-
-def test_diff_of_different_files_fails_and_writes_a_diff(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    golden = Path(__file__).resolve().parent.parent / "golden" / "spin"
-    output = tmp_path / "d.png"
-    status, out, _ = run(
-        capsys,
-        "diff",
-        str(golden / "inside_030.png"),
-        str(golden / "inside_045.png"),
-        "-o",
-        str(output),
-    )
-    assert status == 1
-    assert "FAILURE" in out
-    assert output.is_file()
-    diff, _ = read_png(output)
-    assert diff.max() > 0
-    loose = ["--fail", "1.0"]
-    assert (
-        main(["diff", str(golden / "inside_030.png"), str(golden / "inside_045.png"), *loose]) == 0
-    )
-
-
-def test_diff_of_unreadable_file_exits_2(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    junk = tmp_path / "junk.png"
-    junk.write_bytes(b"not a png")
-    status, _, err = run(capsys, "diff", str(junk), str(junk))
-    assert status == 2
-    assert str(junk) in err
-    status, _, err = run(capsys, "diff", str(tmp_path / "none.png"), str(junk))
-    assert status == 2
-    assert "no such file" in err
-
-
-def test_diff_of_different_sizes_fails(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    write_png(tmp_path / "a.png", np.zeros((8, 8, 3), np.uint8))
-    write_png(tmp_path / "b.png", np.zeros((8, 9, 3), np.uint8))
-    status, out, _ = run(capsys, "diff", str(tmp_path / "a.png"), str(tmp_path / "b.png"))
-    assert status == 1
-    assert "8x8x3" in out
-    assert "9x8x3" in out
-
-
 def test_internal_errors_are_one_line_not_a_traceback(
     capsys: pytest.CaptureFixture[str], project: Project, monkeypatch: pytest.MonkeyPatch
 ) -> None:

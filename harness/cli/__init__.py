@@ -1,8 +1,7 @@
 """The ``harness`` command: a thin layer over the library.
 
 Each subcommand is a small module with ``add_arguments(parser)`` and
-``run(args) -> int``.  Exit status: 0 everything passed, 1 a frame or check
-failed, is missing or errored, 2 the command could not run.
+``run(args) -> int``; the exit statuses are those of :mod:`harness.exit_codes`.
 """
 
 from __future__ import annotations
@@ -16,8 +15,7 @@ from typing import NoReturn
 from harness import __version__
 from harness.cli import check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
 from harness.errors import HarnessError
-
-EXIT_OK, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
+from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
 
 COMMANDS = {
     "list": list_cmd,
@@ -54,7 +52,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
-        return int(exit_.code or 0)
+        return int(exit_.code or EXIT_OK)
     try:
         status: int = args.handler(args)
         return status

@@ -1,16 +1,37 @@
 """Compare two image files the way OpenImageIO's idiff does, and exit with a status.
 
-Pixels are compared as floats in [0, 1].  A pixel fails when some channel
-differs by more than --fail; the images match when at most --failpercent
-percent of the pixels fail.  With -o, a diff image (|A − B| × --scale) is written.
+Thresholds are in levels of 255, the unit of ``check``'s ``color_threshold``:
+a pixel is over --fail when one of its channels differs by more than that many
+levels (in an 8-bit image a level is one code value; in a float image it is
+1/255 of 1.0).  The verdict is idiff's: FAILURE when more than --failpercent
+percent of the pixels are over --fail, else WARNING when more than
+--warnpercent percent are over --warn, else PASS.  The exit status is the
+harness's, the same for every command: 0 PASS or WARNING, 1 FAILURE (images of
+different sizes included), 2 a file cannot be read or an argument is out of
+range.  (idiff itself exits 1 for WARNING, 2 for FAILURE, 3 for different
+sizes and 4 for an unreadable file.)  With -o, a diff image |A − B| × --scale
+is written.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+from enum import StrEnum
 from pathlib import Path
+from typing import Any
 
 from harness.errors import ImageFileError, UsageError
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
+
+#: Full scale in levels: a difference of 1.0 in OpenImageIO's float units.
+LEVELS = 255
+
+
+class Verdict(StrEnum):
+    PASS = "PASS"
+    WARNING = "WARNING"
+    FAILURE = "FAILURE"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -20,17 +41,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--fail",
         type=float,
-        default=1e-6,
-        help="per-channel failure threshold (idiff -fail; default 1e-6)",
+        default=0.0,
+        metavar="LEVELS",
+        help="a pixel fails when a channel differs by more than LEVELS of 255, as check's "
+        "color_threshold counts (idiff -fail, there in 0-1; default 0: any difference)",
     )
     parser.add_argument(
-        "--warn", type=float, default=1e-6, help="per-channel warning threshold (idiff -warn)"
+        "--warn",
+        type=float,
+        default=0.0,
+        metavar="LEVELS",
+        help="a pixel warns when a channel differs by more than LEVELS of 255 (idiff -warn; "
+        "default 0)",
     )
     parser.add_argument(
         "--failpercent",
         type=float,
         default=0.0,
-        help="percent of pixels allowed to fail (idiff -failpercent)",
+        metavar="PERCENT",
+        help="FAILURE only when more than PERCENT of the pixels fail (idiff -failpercent; "
+        "default 0)",
+    )
+    parser.add_argument(
+        "--warnpercent",
+        type=float,
+        default=0.0,
+        metavar="PERCENT",
+        help="WARNING only when more than PERCENT of the pixels warn (idiff -warnpercent; "
+        "default 0)",
     )
     parser.add_argument(
         "--scale", type=float, default=20.0, help="diff image multiplier (idiff -scale; default 20)"
@@ -38,42 +76,80 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import OpenImageIO as oiio
-
-    images = []
-    for path in (args.first, args.second):
-        if not path.is_file():
-            raise ImageFileError(f"{path}: no such file")
-        image = oiio.ImageBuf(str(path))
-        if image.has_error or not image.read():
-            raise ImageFileError(f"{path}: cannot be read as an image: {image.geterror()}")
-        images.append(image)
-    a, b = images
+    for option, value, top in (
+        ("--fail", args.fail, LEVELS),
+        ("--warn", args.warn, LEVELS),
+        ("--failpercent", args.failpercent, 100),
+        ("--warnpercent", args.warnpercent, 100),
+    ):
+        if not 0 <= value <= top:
+            raise UsageError(f"{option} {value:g}: expected 0-{top}")
+    a, b = _read(args.first), _read(args.second)
+    print(f"Comparing {args.first} and {args.second}")
     sa, sb = a.spec(), b.spec()
     if (sa.width, sa.height, sa.nchannels) != (sb.width, sb.height, sb.nchannels):
         print(
-            f"diff: {args.first} is {sa.width}x{sa.height}x{sa.nchannels}, "
-            f"{args.second} is {sb.width}x{sb.height}x{sb.nchannels}: FAILURE"
+            f"  sizes differ: {args.first} is {sa.width}x{sa.height}x{sa.nchannels}, "
+            f"{args.second} is {sb.width}x{sb.height}x{sb.nchannels}"
         )
-        return 1
-    if not 0 <= args.failpercent <= 100:
-        raise UsageError(f"--failpercent {args.failpercent}: expected 0-100")
-    result = oiio.ImageBufAlgo.compare(a, b, args.fail, args.warn)
-    pixels = sa.width * sa.height
-    failed_percent = 100.0 * result.nfail / pixels
-    print(f"Comparing {args.first} and {args.second}")
-    print(f"  Mean error = {result.meanerror:.6g}")
-    print(f"  RMS error = {result.rms_error:.6g}")
-    print(f"  Peak SNR = {result.PSNR:.6g}")
-    print(f"  Max error  = {result.maxerror:.6g} @ ({result.maxx}, {result.maxy})")
-    print(f"  {result.nwarn} pixels ({100.0 * result.nwarn / pixels:.3g}%) over {args.warn:g}")
-    print(f"  {result.nfail} pixels ({failed_percent:.3g}%) over {args.fail:g}")
+        print(Verdict.FAILURE)
+        return EXIT_FAILED
+    verdict = _compare(a, b, args)
+    print(verdict)
+    return EXIT_FAILED if verdict == Verdict.FAILURE else EXIT_OK
+
+
+def _read(path: Path) -> Any:
+    import OpenImageIO as oiio
+
+    if not path.is_file():
+        raise ImageFileError(f"{path}: no such file")
+    image = oiio.ImageBuf(str(path))
+    if image.has_error or not image.read():
+        raise ImageFileError(f"{path}: cannot be read as an image: {image.geterror()}")
+    return image
+
+
+def _compare(a: Any, b: Any, args: argparse.Namespace) -> Verdict:
+    """Print idiff's statistics, in levels, and return the verdict; write -o if asked."""
+    import OpenImageIO as oiio
+
+    eight_bit = a.spec().format == oiio.UINT8 and b.spec().format == oiio.UINT8
+    result = oiio.ImageBufAlgo.compare(
+        a, b, _threshold(args.fail, eight_bit), _threshold(args.warn, eight_bit)
+    )
+    pixels = a.spec().width * a.spec().height
+    print(f"  Mean error = {result.meanerror * LEVELS:.6g} levels")
+    print(f"  RMS error = {result.rms_error * LEVELS:.6g} levels")
+    print(f"  Peak SNR = {result.PSNR:.6g} dB")
+    where = f" @ ({result.maxx}, {result.maxy})" if result.maxerror else ""
+    print(f"  Max error = {result.maxerror * LEVELS:.6g} levels{where}")
+    over = {"--warn": (args.warn, result.nwarn), "--fail": (args.fail, result.nfail)}
+    if args.warn == args.fail:  # one count, said once
+        over = {"--warn, --fail": over["--fail"]}
+    for options, (levels, count) in over.items():
+        print(
+            f"  {count} pixels ({100.0 * count / pixels:.3g}%) over {levels:g} levels ({options})"
+        )
     if args.output is not None:
-        difference = oiio.ImageBufAlgo.absdiff(a, b)
-        difference = oiio.ImageBufAlgo.mul(difference, args.scale)
+        difference = oiio.ImageBufAlgo.mul(oiio.ImageBufAlgo.absdiff(a, b), args.scale)
         if not difference.write(str(args.output)):
             raise ImageFileError(f"{args.output}: cannot write diff image: {difference.geterror()}")
         print(f"  diff image: {args.output}")
-    passed = failed_percent <= args.failpercent
-    print("PASS" if passed else "FAILURE")
-    return 0 if passed else 1
+    if result.nfail > args.failpercent / 100.0 * pixels:
+        return Verdict.FAILURE
+    if result.nwarn > args.warnpercent / 100.0 * pixels:
+        return Verdict.WARNING
+    return Verdict.PASS
+
+
+def _threshold(levels: float, eight_bit: bool) -> float:
+    """OpenImageIO's threshold (a difference in 0-1) for "more than ``levels`` levels".
+
+    Two 8-bit images differ by whole levels, so there the threshold sits half
+    a level above the last level allowed: exact, whatever the rounding of
+    the conversion to float.
+    """
+    if eight_bit:
+        return (math.floor(levels) + 0.5) / LEVELS
+    return levels / LEVELS

@@ -1,10 +1,11 @@
-"""List the scenes, their frames and representations, and scripts that fail to load."""
+"""List the scenes, each with its description's first line, their frames, and broken scripts."""
 
 from __future__ import annotations
 
 import argparse
 
 from harness.cli._common import add_suite_arguments, load_selected
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -18,10 +19,12 @@ def run(args: argparse.Namespace) -> int:
         scene = loaded.scene
         representations = sorted({r for f in scene.frames for r in f.representations})
         width, height = scene.size
+        summary = scene.description.strip().partition("\n")[0]
         print(
             f"{scene.name:<14} {len(scene.frames):>3} frames  "
             f"{len(scene.resolved_checks):>3} checks  "
             f"{width}x{height}  {loaded.script}  [{', '.join(representations)}]"
+            + (f"  {summary}" if summary else "")
         )
         if args.frames:
             for frame in scene.frames:
@@ -31,4 +34,4 @@ def run(args: argparse.Namespace) -> int:
                 )
     for failure in suite.failures:
         print(f"{failure.name:<14} ERROR  {failure.message}")
-    return 1 if suite.failures else 0
+    return EXIT_FAILED if suite.failures else EXIT_OK

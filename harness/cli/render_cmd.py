@@ -12,6 +12,7 @@ from harness.cli._common import (
     load_selected,
 )
 from harness.errors import UsageError
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.image_files import write_png
 from harness.render import render_frames, shared_renderer
 
@@ -52,4 +53,4 @@ def run(args: argparse.Namespace) -> int:
             write_png(path, image.color)
             written += 1
     print(f"render: {written} images written to {args.out}; {errors} frames failed")
-    return 1 if errors else 0
+    return EXIT_FAILED if errors else EXIT_OK
