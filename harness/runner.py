@@ -149,7 +149,8 @@ def update_scene(scene: Scene, script: Path, store: GoldenStore, renderer: Rende
         if outcome.failed:
             staging.discard()
             note = "goldens not written: every frame must render and every check must hold"
-            return replace(outcome, notes=(note,))
+            kept = tuple(replace(f, update=None) for f in frames)  # nothing was added or changed
+            return replace(outcome, frames=kept, notes=(note,))
         removed = staging.commit()
     except BaseException:
         staging.discard()
