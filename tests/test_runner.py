@@ -1,23 +1,31 @@
-"""harness.runner: the judging path of ``harness check``, against perturbed renders.
+"""harness.runner: the judging path of ``harness check``, against perturbed renders,
+and the check and update logic against a fake renderer.
 
 The perturbations are the regressions the harness exists to catch: every
 frame's pose turned by 0.1° about several axes, and its pivot moved by 0.005
-units, must fail against the committed golden.
+units, must fail against the committed golden.  The second half runs the
+runner with :class:`tests.fakes.FakeRenderer`, without OpenGL.
 """
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from harness import matrices
-from harness.checkbook import CheckBook
-from harness.golden import GoldenStore
-from harness.loader import LoadedScene, Suite
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
+from harness.golden import GoldenStore, UpdateOutcome
+from harness.loader import LoadedScene, Suite, load_suite
 from harness.render import RenderedFrame, render_frames, shared_renderer
 from harness.results import Status
-from harness.runner import check_scene, judge_frame
+from harness.runner import check_scene, judge_frame, run_check, run_update
 from harness.scene import Scene
+from tests.conftest import ROOT, Project
+from tests.fakes import FAKE_PROVENANCE, FakeRenderer
 
 AXES = {
     "x": (1.0, 0.0, 0.0),
@@ -148,14 +156,166 @@ def test_slerp_report_shows_the_lerps_drifting_mid_way(suite: Suite, store: Gold
         assert gaps[(f"t{k:02d}of8", "nlerp")] == pytest.approx(gaps[(f"t{8 - k:02d}of8", "nlerp")])
 
 
-def test_images_are_released_as_soon_as_no_check_needs_them(suite: Suite) -> None:
-    scene = scene_named(suite, "gimbal_lock").scene  # has checks across frames
-    book = CheckBook(scene, None)
-    held = []
-    for rendered in render_frames(scene, shared_renderer("osmesa")):
-        book.add(rendered)
-        held.append(len(book.images))
-    assert book.due == {}
-    assert book.images == {}
-    assert book.transforms == {}
-    assert max(held) <= 3  # the first frame of each family waits for its siblings
+# ------------------------------------------------ the runner's logic, without OpenGL
+FAKE_SCENE = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene, agree, differ
+
+SCENE = Scene(
+    name="{name}",
+    size=(32, 32),
+    frames=[
+        Pose(name=f"a{{angle:03d}}", rotation=AxisAngle(axis={axis}, angle=angle))
+        for angle in {angles}
+    ],
+    checks={checks},
+)
+"""
+
+
+def write_fake_scene(
+    project: Project,
+    name: str,
+    angles: list[int],
+    *,
+    axis: tuple[float, float, float] = (1.0, 2.0, 0.5),
+    checks: str = "None",
+) -> None:
+    source = FAKE_SCENE.format(name=name, angles=angles, axis=axis, checks=checks)
+    (project.scenes / f"{name}.py").write_text(source, encoding="utf-8")
+
+
+def test_update_then_check_round_trips(project: Project) -> None:
+    write_fake_scene(project, "one", [0, 40, 90])
+    store, renderer = GoldenStore(project.golden), FakeRenderer()
+    made = run_update(load_suite(project.scenes), [], store, renderer)
+    assert [f.update for f in made.scenes[0].frames] == [UpdateOutcome.ADDED] * 3
+    manifest = store.manifest("one")
+    assert manifest is not None
+    assert manifest.provenance == FAKE_PROVENANCE.to_dict()
+    checked = run_check(load_suite(project.scenes), [], store, renderer, None)
+    assert checked.exit_code == EXIT_OK
+    assert all(f.status == Status.PASS and f.fast_path for f in checked.scenes[0].frames)
+    assert all(c.status == Status.PASS for c in checked.scenes[0].checks)
+    before = project.snapshot()
+    again = run_update(load_suite(project.scenes), [], store, renderer)
+    assert [f.update for f in again.scenes[0].frames] == [UpdateOutcome.UNCHANGED] * 3
+    assert project.snapshot() == before  # nothing rewritten, not even the manifest
+
+
+def test_check_fails_a_frame_whose_render_moved_and_passes_the_rest(project: Project) -> None:
+    write_fake_scene(project, "one", [0, 40, 90])
+    store, renderer = GoldenStore(project.golden), FakeRenderer()
+    run_update(load_suite(project.scenes), [], store, renderer)
+    write_fake_scene(project, "one", [0, 40, 90], axis=(0.0, 1.0, 0.0))  # a040, a090 turn
+    result = run_check(load_suite(project.scenes), [], store, renderer, None)
+    statuses = [f.status for f in result.scenes[0].frames]
+    assert statuses == [Status.PASS, Status.FAIL, Status.FAIL]  # a000 is the identity still
+    assert result.exit_code == EXIT_FAILED
+
+
+def test_update_refuses_a_new_scene_whose_check_fails(project: Project) -> None:
+    write_fake_scene(project, "one", [0, 40], checks='[differ("a040", "a040:matrix")]')
+    result = run_update(load_suite(project.scenes), [], GoldenStore(project.golden), FakeRenderer())
+    (scene,) = result.scenes
+    assert scene.written is False
+    assert scene.notes == (
+        "goldens not written: every frame must render and every check must hold",
+    )
+    assert [c.status for c in scene.checks] == [Status.FAIL]
+    assert not (project.golden / "one").exists()
+    assert result.exit_code == EXIT_FAILED
+
+
+def test_update_refuses_to_overwrite_goldens_when_a_check_fails(project: Project) -> None:
+    write_fake_scene(project, "one", [0, 40])
+    store, renderer = GoldenStore(project.golden), FakeRenderer()
+    run_update(load_suite(project.scenes), [], store, renderer)
+    before = project.snapshot()
+    write_fake_scene(project, "one", [0, 50], checks='[agree("a000", "a050")]')
+    result = run_update(load_suite(project.scenes), [], store, renderer)
+    assert result.scenes[0].written is False
+    assert project.snapshot() == before  # a040 kept, a050 not added, nothing staged left behind
+
+
+def test_errors_of_one_frame_do_not_stop_the_others(project: Project) -> None:
+    project.write_script(
+        "one",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle, Euler
+        from harness.scene import Scene
+
+        SCENE = Scene(name="one", size=(32, 32), frames=[
+            Pose(name="before", rotation=AxisAngle(axis=(0, 1, 0), angle=20)),
+            Pose(name="zero", rotation=AxisAngle(axis=(0, 0, 0), angle=20)),
+            Pose(name="nan", rotation=Euler(x=float("nan"), y=0, z=0)),
+            Pose(name="after", rotation=AxisAngle(axis=(0, 1, 0), angle=60)),
+        ])
+        """,
+    )
+    renderer = FakeRenderer()
+    store = GoldenStore(project.golden)
+    updated = run_update(load_suite(project.scenes), [], store, renderer)
+    frames = updated.scenes[0].frames
+    assert [f.status for f in frames] == [Status.PASS, Status.ERROR, Status.ERROR, Status.PASS]
+    assert (
+        frames[1].message == "one/zero: axis: axis must have non-zero length, got [0.0, 0.0, 0.0]"
+    )
+    assert frames[2].message.startswith("one/nan: ")
+    assert renderer.renders == 2 * 4  # both good frames, every representation
+    assert updated.scenes[0].written is False
+    checked = run_check(load_suite(project.scenes), [], store, renderer, None)
+    statuses = [f.status for f in checked.scenes[0].frames]
+    assert statuses == [Status.MISSING, Status.ERROR, Status.ERROR, Status.MISSING]
+    checks = {c.first.frame: c.status for c in checked.scenes[0].checks}
+    assert checks == {
+        "before": Status.PASS,
+        "zero": Status.ERROR,
+        "nan": Status.ERROR,
+        "after": Status.PASS,
+    }
+
+
+def test_a_script_that_does_not_load_is_an_error_beside_the_scenes_that_do(
+    project: Project,
+) -> None:
+    write_fake_scene(project, "one", [0])
+    project.write_script("two", "raise RuntimeError('no')\n")
+    renderer = FakeRenderer()
+    result = run_check(load_suite(project.scenes), [], GoldenStore(project.golden), renderer, None)
+    assert [(s.scene, bool(s.error)) for s in result.scenes] == [("two", True), ("one", False)]
+    assert result.provenance == FAKE_PROVENANCE
+    only_broken = run_check(
+        load_suite(project.scenes), ["two"], GoldenStore(project.golden), renderer, None
+    )
+    assert only_broken.provenance is None  # nothing rendered, nothing to say where from
+
+
+def test_runner_logic_imports_no_opengl(project: Project) -> None:
+    """The runner, the check book and the fake renderer run a check without OpenGL."""
+    write_fake_scene(project, "one", [0, 40])
+    code = f"""
+import sys
+from pathlib import Path
+import tests.test_checkbook, tests.test_results
+from harness.golden import GoldenStore
+from harness.loader import load_suite
+from harness.runner import run_check, run_update
+from tests.fakes import FakeRenderer
+suite, store = load_suite(Path({str(project.scenes)!r})), GoldenStore(Path({str(project.golden)!r}))
+assert run_update(suite, [], store, FakeRenderer()).exit_code == 0
+assert run_check(suite, [], store, FakeRenderer(), None).exit_code == 0
+print(sorted(m for m in ("OpenGL", "pyrender", "trimesh") if m in sys.modules))
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "[]\n"
