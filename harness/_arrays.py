@@ -42,7 +42,7 @@ def as_floats(value: ArrayLike, name: str, *, trailing: tuple[int, ...] = ()) ->
         expected = ", ".join(str(n) for n in trailing)
         raise ValueError(f"{name}: expected shape (..., {expected}), got {array.shape}")
     if not np.isfinite(array).all():
-        bad = array[~np.isfinite(array)].ravel()[0]
+        bad = float(array[~np.isfinite(array)].ravel()[0])  # "nan", not "np.float64(nan)"
         raise ValueError(f"{name}: components must be finite, found {bad!r} in shape {array.shape}")
     return array
 

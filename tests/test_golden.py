@@ -134,3 +134,17 @@ def test_discard_leaves_the_old_goldens_untouched(tmp_path: Path) -> None:
     assert any(p.name.startswith(".staged-") for p in (tmp_path / "scene").iterdir())
     update.discard()
     assert {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()} == before
+
+
+def test_a_manifest_write_killed_mid_way_is_cleaned_up_by_the_next_update(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    leftover = tmp_path / "scene" / f".staged-{MANIFEST}"  # what write_text_atomically leaves
+    leftover.write_text("{half a manifest", encoding="utf-8")
+    SceneUpdate(store, "scene", Tolerance(), PROVENANCE).discard()
+    assert not leftover.exists()
+    assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == [
+        "a.depth.exr",
+        "a.png",
+        MANIFEST,
+    ]

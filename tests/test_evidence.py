@@ -1,0 +1,87 @@
+"""harness.evidence: the --out folder, refused unless it is ours, and the images left in it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.compare import Tolerance, diff_image
+from harness.errors import UsageError
+from harness.evidence import MARKER, EvidenceFolder
+from harness.image import RenderedImage
+from harness.image_files import read_png
+
+
+def image(value: int) -> RenderedImage:
+    color = np.zeros((16, 16, 3), np.uint8)
+    depth = np.zeros((16, 16), np.float32)
+    color[4:12, 4:12], depth[4:12, 4:12] = value, 5.0
+    return RenderedImage(color=color, depth=depth)
+
+
+def test_a_folder_inside_the_goldens_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(UsageError, match="never written inside the golden folder"):
+        EvidenceFolder(tmp_path / "golden" / "out", golden_root=tmp_path / "golden")
+    with pytest.raises(UsageError, match="never written inside"):
+        EvidenceFolder(tmp_path / "golden", golden_root=tmp_path / "golden")
+
+
+def test_a_file_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "out").write_text("mine")
+    with pytest.raises(UsageError, match="exists and is not a folder"):
+        EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
+
+
+def test_a_folder_of_someone_else_is_refused_and_left_alone(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(UsageError, match="not empty and was not made by harness"):
+        EvidenceFolder(out, golden_root=tmp_path / "golden")
+    assert (out / "notes.txt").read_text() == "mine"
+
+
+def test_reset_empties_our_own_folder_and_marks_it(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    folder = EvidenceFolder(out, golden_root=tmp_path / "golden")  # absent: fine
+    folder.reset()
+    assert [p.name for p in out.iterdir()] == [MARKER]
+    (out / "scene").mkdir()
+    (out / "scene" / "old.png").write_bytes(b"old")
+    again = EvidenceFolder(out, golden_root=tmp_path / "golden")  # marked: ours to empty
+    again.reset()
+    assert [p.name for p in out.iterdir()] == [MARKER]
+
+
+def test_an_empty_folder_is_accepted(tmp_path: Path) -> None:
+    (tmp_path / "out").mkdir()
+    EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden").reset()
+    assert (tmp_path / "out" / MARKER).is_file()
+
+
+def test_frame_without_a_golden_writes_the_actual_image_only(tmp_path: Path) -> None:
+    folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
+    folder.reset()
+    found = folder.frame("spin", "f1", image(200), None, Tolerance())
+    assert found.actual == tmp_path / "out" / "spin" / "f1.actual.png"
+    assert (found.golden, found.diff) == (None, None)
+    color, _ = read_png(found.actual)
+    np.testing.assert_array_equal(color, image(200).color)
+    assert sorted(p.name for p in (tmp_path / "out" / "spin").iterdir()) == ["f1.actual.png"]
+
+
+def test_frame_with_a_golden_writes_actual_expected_and_diff(tmp_path: Path) -> None:
+    folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
+    folder.reset()
+    actual, expected = image(200), image(100)
+    found = folder.frame("spin", "f1", actual, expected, Tolerance())
+    assert found.golden is not None
+    assert found.actual is not None
+    assert found.diff is not None
+    np.testing.assert_array_equal(read_png(found.golden)[0], expected.color)
+    np.testing.assert_array_equal(read_png(found.actual)[0], actual.color)
+    np.testing.assert_array_equal(
+        read_png(found.diff)[0], diff_image(actual, expected, Tolerance())
+    )
