@@ -28,6 +28,28 @@ def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str]) -> None:
         assert scene in out
 
 
+def test_list_shows_the_first_line_of_each_description(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script(
+        "told",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene
+
+        SCENE = Scene(name="told", description="  What it shows.\\n\\nMore detail.\\n",
+                      frames=[Pose(name="a", rotation=AxisAngle(axis=(1, 0, 0), angle=5))])
+        """,
+    )
+    project.write_scene("untold")
+    status, out, _ = run(capsys, "list", "--scenes", str(project.scenes))
+    assert status == 0, out
+    told, untold = out.splitlines()
+    assert told.endswith("[axis_angle, euler, matrix, quaternion]  What it shows.")
+    assert untold.endswith("[axis_angle, euler, matrix, quaternion]")
+
+
 # --------------------------------------------------------------- check
 def test_check_passes_on_the_committed_goldens(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
