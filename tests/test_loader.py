@@ -50,6 +50,23 @@ def test_one_broken_script_does_not_stop_the_others(project: Project) -> None:
     assert "RuntimeError: nope" in suite.failures[0].message
 
 
+def test_a_suite_finds_a_scene_or_its_load_failure_by_name(project: Project) -> None:
+    project.write_scene("good")
+    project.write_script("bad", "raise RuntimeError('nope')\n")
+    suite = load_suite(project.scenes)
+    found = suite.get("good")
+    assert found is not None
+    assert found.scene.name == "good"
+    assert found.script == project.scenes / "good.py"
+    assert suite.get("bad") is None
+    failure = suite.failure("bad")
+    assert failure is not None
+    assert failure.script == project.scenes / "bad.py"
+    assert suite.failure("good") is None
+    assert suite.get("nowhere") is None
+    assert suite.failure("nowhere") is None
+
+
 def test_two_scripts_cannot_claim_one_name(project: Project) -> None:
     project.write_scene("twin", file="first")
     project.write_scene("twin", file="second")
