@@ -19,10 +19,13 @@ import argparse
 import math
 from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from harness.errors import ImageFileError, UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
+
+if TYPE_CHECKING:
+    from OpenImageIO import ImageBuf
 
 #: Full scale in levels: a difference of 1.0 in OpenImageIO's float units.
 LEVELS = 255
@@ -99,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_FAILED if verdict == Verdict.FAILURE else EXIT_OK
 
 
-def _read(path: Path) -> Any:
+def _read(path: Path) -> ImageBuf:
     import OpenImageIO as oiio
 
     if not path.is_file():
@@ -110,7 +113,7 @@ def _read(path: Path) -> Any:
     return image
 
 
-def _compare(a: Any, b: Any, args: argparse.Namespace) -> Verdict:
+def _compare(a: ImageBuf, b: ImageBuf, args: argparse.Namespace) -> Verdict:
     """Print idiff's statistics, in levels, and return the verdict; write -o if asked."""
     import OpenImageIO as oiio
 
