@@ -22,6 +22,7 @@ from typing import Any
 
 from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.explain import Explanation
 from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
@@ -224,7 +225,9 @@ class SceneResult:
     """Everything one scene produced; ``error`` is set when the scene could not run at all.
 
     For ``update``, ``written`` says whether the scene's goldens were swapped in,
-    and ``removed`` names the frames whose goldens were deleted.
+    and ``removed`` names the frames whose goldens were deleted.  ``description``
+    is the scene's own (:attr:`harness.scene.Scene.description`), "" when the
+    script did not load.
     """
 
     scene: str
@@ -235,6 +238,7 @@ class SceneResult:
     written: bool = False
     removed: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
+    description: str = ""
 
     @property
     def failed(self) -> bool:
@@ -259,6 +263,7 @@ class SceneResult:
             "removed": list(self.removed),
             "frames": [f.to_dict() for f in self.frames],
             "checks": [c.to_dict() for c in self.checks],
+            "description": self.description,
         }
 
 
@@ -270,7 +275,7 @@ class RunResult:
 
     @property
     def exit_code(self) -> int:
-        return 1 if any(s.failed for s in self.scenes) else 0
+        return EXIT_FAILED if any(s.failed for s in self.scenes) else EXIT_OK
 
     def counts(self) -> dict[str, dict[str, int]]:
         frames = [f for s in self.scenes for f in s.frames]

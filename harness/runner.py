@@ -156,6 +156,7 @@ def check_scene(
         frames=tuple(frames),
         checks=tuple(checks),
         notes=tuple(notes),
+        description=scene.description,
     )
 
 
@@ -210,12 +211,17 @@ def update_scene(
                 result = replace(result, status=Status.PASS, update=change, metrics=metrics)
             results.append(result)
         outcome = SceneResult(
-            scene=scene.name, script=str(script), frames=tuple(results), checks=tuple(checks)
+            scene=scene.name,
+            script=str(script),
+            frames=tuple(results),
+            checks=tuple(checks),
+            description=scene.description,
         )
         if outcome.failed:
             staging.discard()
             note = "goldens not written: every frame must render and every check must hold"
-            return replace(outcome, notes=(note,))
+            kept = tuple(replace(f, update=None) for f in results)  # nothing was added or changed
+            return replace(outcome, frames=kept, notes=(note,))
         removed = staging.commit()
     except BaseException:
         staging.discard()

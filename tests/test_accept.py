@@ -96,9 +96,12 @@ def test_accept_of_one_frame_leaves_the_other(
     regressed(project, capsys)
     status, out, _ = run(capsys, *accept("tiny/a120", project=project))
     assert status == 0
-    assert "ADDED   tiny/a120" in out and "tiny/a040" not in out
+    assert "ADDED   tiny/a120" in out
+    assert "tiny/a040" not in out
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.root / "again")))
-    assert status == 1 and "FAIL    tiny/a040" in out and "a120" not in out
+    assert status == 1
+    assert "FAIL    tiny/a040" in out
+    assert "a120" not in out
 
 
 def test_a_tampered_render_is_refused_in_one_line_and_nothing_is_written(
@@ -116,7 +119,8 @@ def test_a_tampered_render_is_refused_in_one_line_and_nothing_is_written(
     assert refusal.startswith(f"REFUSED tiny/a040: {kept}: SHA-256 ")
     assert "that results.json records" in refusal
     assert "accept: nothing written: 1 refused" in out
-    assert project.snapshot() == before and "Traceback" not in out + err
+    assert project.snapshot() == before
+    assert "Traceback" not in out + err
 
 
 def test_pixels_unlike_the_recorded_ones_are_refused_even_if_the_file_hash_is_updated(
@@ -181,9 +185,8 @@ def test_another_renderers_run_needs_force(
     assert "the run's renderer differs from the goldens': cpu_model: 'Some Other CPU' ->" in refusal
     assert project.snapshot() == before
     forced = refusal.split("promote anyway with: ")[1]
-    assert forced.startswith("harness accept --from ") and forced.endswith(
-        f"--force --golden {project.golden}"
-    )
+    assert forced.startswith("harness accept --from ")
+    assert forced.endswith(f"--force --golden {project.golden}")
     status, out, _ = run(capsys, *accept("--force", project=project))
     assert status == 0
     assert "NOTE    tiny: promoted from another renderer: cpu_model" in out
@@ -195,21 +198,26 @@ def test_bad_sources_and_selections_are_one_line_usage_errors(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
     status, _, err = run(capsys, "accept", "--from", str(project.root / "nowhere"))
-    assert status == 2 and "no results.json" in err
+    assert status == 2
+    assert "no results.json" in err
     regressed(project, capsys)
     status, _, err = run(capsys, *accept("nope", project=project))
-    assert status == 2 and "no scene 'nope'; it has tiny" in err
+    assert status == 2
+    assert "no scene 'nope'; it has tiny" in err
     status, _, err = run(capsys, *accept("tiny/a999", project=project))
-    assert status == 2 and "scene 'tiny' has no frame 'a999'" in err
+    assert status == 2
+    assert "scene 'tiny' has no frame 'a999'" in err
     results_path = project.out / "results.json"
     results = json.loads(results_path.read_text())
     del results["scenes"][0]["frames"][1]["status"]
     results_path.write_text(json.dumps(results))
     status, _, err = run(capsys, *accept(project=project))
-    assert status == 2 and "results.json: malformed record (KeyError('status'))" in err
+    assert status == 2
+    assert "results.json: malformed record (KeyError('status'))" in err
     results_path.write_text("{")
     status, _, err = run(capsys, *accept(project=project))
-    assert status == 2 and "results.json: cannot be read" in err
+    assert status == 2
+    assert "results.json: cannot be read" in err
     assert len(err.strip().splitlines()) == 1
 
 
@@ -225,7 +233,8 @@ def test_a_name_that_would_leave_golden_is_refused(
     status, out, _ = run(capsys, *accept(project=project))
     assert status == 1
     assert "REFUSED tiny/../../escape: results.json names frame name '../../escape' is not" in out
-    assert project.snapshot() == before and not (project.root / "escape.png").exists()
+    assert project.snapshot() == before
+    assert not (project.root / "escape.png").exists()
 
 
 def test_a_run_that_passed_has_nothing_to_accept(

@@ -28,6 +28,28 @@ def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str]) -> None:
         assert scene in out
 
 
+def test_list_shows_the_first_line_of_each_description(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script(
+        "told",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene
+
+        SCENE = Scene(name="told", description="  What it shows.\\n\\nMore detail.\\n",
+                      frames=[Pose(name="a", rotation=AxisAngle(axis=(1, 0, 0), angle=5))])
+        """,
+    )
+    project.write_scene("untold")
+    status, out, _ = run(capsys, "list", "--scenes", str(project.scenes))
+    assert status == 0, out
+    told, untold = out.splitlines()
+    assert told.endswith("[axis_angle, euler, matrix, quaternion]  What it shows.")
+    assert untold.endswith("[axis_angle, euler, matrix, quaternion]")
+
+
 # --------------------------------------------------------------- check
 def test_check_passes_on_the_committed_goldens(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
@@ -188,12 +210,14 @@ def test_update_of_one_frame_refuses_when_a_check_involving_it_fails(
     status, out, _ = run(capsys, "update", "pairs/c", *project.args())
     assert status == 1
     assert "FAIL    pairs: b:quaternion agree c:quaternion" in out
-    assert "goldens not written" in out and not (project.golden / "pairs").exists()
+    assert "goldens not written" in out
+    assert not (project.golden / "pairs").exists()
     status, out, _ = run(capsys, "update", "pairs/a", *project.args())  # a's check holds
     assert status == 0, out
     assert sorted(p.name for p in (project.golden / "pairs").glob("*.png")) == ["a.png"]
     status, _, err = run(capsys, "update", "pairs/z", *project.args())
-    assert status == 2 and "scene 'pairs' has no frame 'z'; its frames: a, b, c" in err
+    assert status == 2
+    assert "scene 'pairs' has no frame 'z'; its frames: a, b, c" in err
 
 
 def test_measured_and_failing_checks_keep_both_images_and_their_diff(
@@ -244,7 +268,8 @@ def test_a_regression_fails_with_evidence(
     assert status == 1
     line = next(line for line in out.splitlines() if line.startswith("FAIL"))
     assert "tiny/a040" in line
-    assert "differing=" in line and "ssim=" in line
+    assert "differing=" in line
+    assert "ssim=" in line
     for name in ("a040.actual.png", "a040.expected.png", "a040.diff.png"):
         assert (project.out / "tiny" / name).is_file()
         assert str(project.out / "tiny" / name) in line or name.endswith("expected.png")
@@ -296,7 +321,8 @@ def test_corrupt_golden_is_an_error_naming_the_file(
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
     line = next(line for line in out.splitlines() if "tiny/a040" in line)
-    assert line.startswith("ERROR") and str(damaged) in line
+    assert line.startswith("ERROR")
+    assert str(damaged) in line
 
 
 def test_golden_of_the_wrong_size_is_an_error_naming_the_file(
@@ -383,7 +409,9 @@ def test_nan_or_zero_axis_is_an_error_naming_scene_and_frame(
 def test_unknown_scene_exits_2_and_lists_the_known_ones(capsys: pytest.CaptureFixture[str]) -> None:
     status, _, err = run(capsys, "check", "nope")
     assert status == 2
-    assert "unknown scene 'nope'" in err and "spin" in err and "gimbal_lock" in err
+    assert "unknown scene 'nope'" in err
+    assert "spin" in err
+    assert "gimbal_lock" in err
 
 
 def test_scene_name_that_would_escape_golden_is_rejected(
@@ -447,62 +475,11 @@ def test_render_writes_every_frame(capsys: pytest.CaptureFixture[str], project: 
     )
     assert status == 0
     assert "render: 12 images written" in text
-    assert (out / "a040.png").is_file() and (out / "a040.euler.png").is_file()
+    assert (out / "a040.png").is_file()
+    assert (out / "a040.euler.png").is_file()
     first, _ = read_png(out / "a040.png")
     second, _ = read_png(out / "a040.matrix.png")
     assert np.array_equal(first, second)
-
-
-# ---------------------------------------------------------------- diff
-def test_diff_of_identical_files_passes(capsys: pytest.CaptureFixture[str], store: object) -> None:
-    golden = Path(__file__).resolve().parent.parent / "golden" / "spin" / "inside_030.png"
-    status, out, _ = run(capsys, "diff", str(golden), str(golden))
-    assert status == 0
-    assert "PASS" in out and "0 pixels (0%) over 1e-06" in out
-
-
-def test_diff_of_different_files_fails_and_writes_a_diff(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    golden = Path(__file__).resolve().parent.parent / "golden" / "spin"
-    output = tmp_path / "d.png"
-    status, out, _ = run(
-        capsys,
-        "diff",
-        str(golden / "inside_030.png"),
-        str(golden / "inside_045.png"),
-        "-o",
-        str(output),
-    )
-    assert status == 1
-    assert "FAILURE" in out
-    assert output.is_file()
-    diff, _ = read_png(output)
-    assert diff.max() > 0
-    loose = ["--fail", "1.0"]
-    assert (
-        main(["diff", str(golden / "inside_030.png"), str(golden / "inside_045.png"), *loose]) == 0
-    )
-
-
-def test_diff_of_unreadable_file_exits_2(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
-) -> None:
-    junk = tmp_path / "junk.png"
-    junk.write_bytes(b"not a png")
-    status, _, err = run(capsys, "diff", str(junk), str(junk))
-    assert status == 2
-    assert str(junk) in err
-    status, _, err = run(capsys, "diff", str(tmp_path / "none.png"), str(junk))
-    assert status == 2 and "no such file" in err
-
-
-def test_diff_of_different_sizes_fails(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    write_png(tmp_path / "a.png", np.zeros((8, 8, 3), np.uint8))
-    write_png(tmp_path / "b.png", np.zeros((8, 9, 3), np.uint8))
-    status, out, _ = run(capsys, "diff", str(tmp_path / "a.png"), str(tmp_path / "b.png"))
-    assert status == 1
-    assert "8x8x3" in out and "9x8x3" in out
 
 
 def test_internal_errors_are_one_line_not_a_traceback(

@@ -157,7 +157,8 @@ def test_a_changed_euler_angle_and_a_moved_pivot_are_named(
         {"path": "pivot.z", "recorded": 0.0, "current": 0.03},
     ]
     assert explanation["moved"] == "cube and pivot marker"
-    assert explanation["cube_pixels"] > 0 and explanation["marker_pixels"] > 0
+    assert explanation["cube_pixels"] > 0
+    assert explanation["marker_pixels"] > 0
 
 
 def test_a_pivot_moved_along_the_axis_moves_only_the_marker(

@@ -146,9 +146,25 @@ def test_keep_others_leaves_frames_not_staged_as_they_were(tmp_path: Path) -> No
     assert update.add("c", image(4), {"seed": 4}) == UpdateOutcome.ADDED
     assert update.commit() == ()
     after = {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()}
-    assert after["a.png"] == before["a.png"] and after["a.depth.exr"] == before["a.depth.exr"]
+    assert after["a.png"] == before["a.png"]
+    assert after["a.depth.exr"] == before["a.depth.exr"]
     manifest = store.manifest("scene")
-    assert old is not None and manifest is not None
+    assert old is not None
+    assert manifest is not None
     assert sorted(manifest.frames) == ["a", "b", "c"]
     assert manifest.frames["a"] == old.frames["a"]
     assert manifest.frames["b"].color_sha256 == image(3).color_sha256
+
+
+def test_a_manifest_write_killed_mid_way_is_cleaned_up_by_the_next_update(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    leftover = tmp_path / "scene" / f".staged-{MANIFEST}"  # what write_text_atomically leaves
+    leftover.write_text("{half a manifest", encoding="utf-8")
+    SceneUpdate(store, "scene", Tolerance(), PROVENANCE).discard()
+    assert not leftover.exists()
+    assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == [
+        "a.depth.exr",
+        "a.png",
+        MANIFEST,
+    ]

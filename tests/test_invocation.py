@@ -107,7 +107,8 @@ def test_pasted_regenerate_hints_work(capsys: pytest.CaptureFixture[str], projec
     hints = [
         line.split("regenerate with: ")[1] for line in out.splitlines() if "regenerate with" in line
     ]
-    assert len(hints) == 2 and all(" --golden " in hint for hint in hints)
+    assert len(hints) == 2
+    assert all(" --golden " in hint for hint in hints)
     for hint in hints:
         assert run_pasted(hint, "harness") == 0
     assert main(["check", *project.args("--out", str(project.out))]) == 0

@@ -7,13 +7,13 @@ from pathlib import Path
 import pytest
 
 from harness.errors import SceneError
-from harness.loader import load_scene, load_suite
+from harness.loader import Suite, load_scene, load_suite
 from tests.conftest import Project
 
 
-def test_project_scenes_all_load(suite: object) -> None:
-    assert suite.failures == ()  # type: ignore[attr-defined]
-    assert sorted(suite.names) == [  # type: ignore[attr-defined]
+def test_project_scenes_all_load(suite: Suite) -> None:
+    assert suite.failures == ()
+    assert sorted(suite.names) == [
         "composition", "double_cover", "euler_sweep", "gimbal_lock", "slerp", "spin",
     ]  # fmt: skip
 
@@ -48,6 +48,23 @@ def test_one_broken_script_does_not_stop_the_others(project: Project) -> None:
     assert suite.names == ["good"]
     assert [f.name for f in suite.failures] == ["bad"]
     assert "RuntimeError: nope" in suite.failures[0].message
+
+
+def test_a_suite_finds_a_scene_or_its_load_failure_by_name(project: Project) -> None:
+    project.write_scene("good")
+    project.write_script("bad", "raise RuntimeError('nope')\n")
+    suite = load_suite(project.scenes)
+    found = suite.get("good")
+    assert found is not None
+    assert found.scene.name == "good"
+    assert found.script == project.scenes / "good.py"
+    assert suite.get("bad") is None
+    failure = suite.failure("bad")
+    assert failure is not None
+    assert failure.script == project.scenes / "bad.py"
+    assert suite.failure("good") is None
+    assert suite.get("nowhere") is None
+    assert suite.failure("nowhere") is None
 
 
 def test_two_scripts_cannot_claim_one_name(project: Project) -> None:

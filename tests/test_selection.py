@@ -14,9 +14,12 @@ from harness.selection import Selection, needed_part
 def test_a_scene_named_alone_selects_all_of_its_frames() -> None:
     selection = Selection.parse(["a/f1", "b", "a/f2", "b/f3"])
     assert selection.scenes == ["a", "b"]
-    assert selection.named("a") == {"f1", "f2"} and selection.named("b") is None
-    assert selection.includes("a", "f1") and not selection.includes("a", "f9")
-    assert selection.includes("b", "anything") and not selection.includes("c", "f1")
+    assert selection.named("a") == frozenset({"f1", "f2"})
+    assert selection.named("b") is None
+    assert selection.includes("a", "f1")
+    assert not selection.includes("a", "f9")
+    assert selection.includes("b", "anything")
+    assert not selection.includes("c", "f1")
     assert Selection.parse([]).includes("c", "f1")
 
 

@@ -1,8 +1,7 @@
 """The ``harness`` command: a thin layer over the library.
 
 Each subcommand is a small module with ``add_arguments(parser)`` and
-``run(args) -> int``.  Exit status: 0 everything passed, 1 a frame or check
-failed, is missing or errored, 2 the command could not run.
+``run(args) -> int``; the exit statuses are those of :mod:`harness.exit_codes`.
 """
 
 from __future__ import annotations
@@ -11,13 +10,13 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from harness import __version__
 from harness.cli import accept_cmd, check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
 from harness.errors import HarnessError
+from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
 from harness.invocation import program_as_invoked
-
-EXIT_OK, EXIT_FAILED, EXIT_UNUSABLE = 0, 1, 2
 
 COMMANDS = {
     "list": list_cmd,
@@ -30,7 +29,7 @@ COMMANDS = {
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         raise SystemExit(EXIT_UNUSABLE)
@@ -59,7 +58,7 @@ def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> in
     try:
         args = parser.parse_args(argv)
     except SystemExit as exit_:
-        return int(exit_.code or 0)
+        return int(exit_.code or EXIT_OK)
     args.program = program or program_as_invoked()
     try:
         status: int = args.handler(args)
@@ -82,7 +81,3 @@ def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> in
             file=sys.stderr,
         )
         return EXIT_UNUSABLE
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from harness import accept
 from harness.cli._common import invocation
+from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import GoldenStore
 from harness.invocation import DEFAULT_GOLDEN
 from harness.results import summary_lines
@@ -68,10 +69,10 @@ def run(args: argparse.Namespace) -> int:
             f"accept: nothing written: {len(planned.refusals)} refused; "
             "name the frames to accept to leave the others out"
         )
-        return 1
+        return EXIT_FAILED
     if not planned.candidates:
         print("accept: nothing to accept: no selected frame failed or was missing in that run")
-        return 0
+        return EXIT_OK
     for line in summary_lines(accept.promote(planned, store)):
         print(line)
-    return 0
+    return EXIT_OK
