@@ -61,7 +61,7 @@ def test_an_empty_folder_is_accepted(tmp_path: Path) -> None:
     assert (tmp_path / "out" / MARKER).is_file()
 
 
-def test_frame_without_a_golden_writes_the_actual_image_only(tmp_path: Path) -> None:
+def test_frame_without_a_golden_writes_the_actual_images_only(tmp_path: Path) -> None:
     folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
     folder.reset()
     found = folder.frame("spin", "f1", image(200), None, Tolerance())
@@ -69,7 +69,10 @@ def test_frame_without_a_golden_writes_the_actual_image_only(tmp_path: Path) -> 
     assert (found.golden, found.diff) == (None, None)
     color, _ = read_png(found.actual)
     np.testing.assert_array_equal(color, image(200).color)
-    assert sorted(p.name for p in (tmp_path / "out" / "spin").iterdir()) == ["f1.actual.png"]
+    assert sorted(p.name for p in (tmp_path / "out" / "spin").iterdir()) == [
+        "f1.actual.depth.exr",
+        "f1.actual.png",
+    ]
 
 
 def test_frame_with_a_golden_writes_actual_expected_and_diff(tmp_path: Path) -> None:
