@@ -13,7 +13,15 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from harness import __version__
-from harness.cli import accept_cmd, check_cmd, diff_cmd, list_cmd, render_cmd, update_cmd
+from harness.cli import (
+    accept_cmd,
+    check_cmd,
+    diff_cmd,
+    list_cmd,
+    render_cmd,
+    report_cmd,
+    update_cmd,
+)
 from harness.errors import HarnessError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
 from harness.invocation import program_as_invoked
@@ -25,6 +33,7 @@ COMMANDS = {
     "accept": accept_cmd,
     "render": render_cmd,
     "diff": diff_cmd,
+    "report": report_cmd,
 }
 
 

@@ -10,6 +10,7 @@ from harness.cli._common import add_suite_arguments, invocation, load_selected, 
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
 from harness.render import shared_renderer
+from harness.report import build_report, read_results
 from harness.results import summary_lines, write_results
 from harness.runner import run_check
 
@@ -46,4 +47,5 @@ def run(args: argparse.Namespace) -> int:
     for line in summary_lines(result):
         print(line)
     print(f"results: {results_path}")
+    print(f"report: {build_report([read_results(args.out)], args.out)}")
     return result.exit_code

@@ -1,0 +1,86 @@
+"""Writing the report: the page from its jinja2 templates, and the files it points to.
+
+Text reaches the page only through jinja2 with autoescaping on, so a scene's
+message or name shows literally, whatever characters it holds.  Images are
+linked by paths relative to the page and load lazily; a self-contained page
+carries them as ``data:`` URIs and its CSS and JS inline, so one file is the
+whole report.  Nothing on the page is fetched from anywhere else.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable
+from importlib import resources
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import jinja2
+import numpy as np
+from numpy.typing import NDArray
+
+from harness.report.cards import Report, build_view
+from harness.report.files import data_uri, write_rgb
+from harness.report.sources import ResultsFile
+
+PAGE = "index.html"
+ASSETS = ("report.css", "report.js")
+#: Pictures the report computes (depth differences) go here, beside the page.
+PICTURES = "report-files"
+
+
+def write_report(files: Iterable[ResultsFile], out_dir: Path, *, self_contained: bool) -> Path:
+    """Build the page for ``files`` in ``out_dir`` and return its path."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="harness-report-") as scratch:
+        pictures = Path(scratch) if self_contained else out_dir / PICTURES
+
+        def link(path: Path) -> str:
+            if self_contained:
+                return data_uri(path)
+            relative = os.path.relpath(path.resolve(), out_dir.resolve())
+            return quote(Path(relative).as_posix())
+
+        def picture(name: str, pixels: NDArray[np.uint8]) -> str:
+            path = pictures / name
+            write_rgb(path, pixels)
+            return link(path)
+
+        report = build_view(files, link, picture)
+        html = render_page(report, self_contained=self_contained)
+    page = out_dir / PAGE
+    if not self_contained:
+        for asset in ASSETS:
+            _write_atomically(out_dir / asset, _asset(asset))
+    _write_atomically(page, html)
+    return page
+
+
+def render_page(report: Report, *, self_contained: bool) -> str:
+    """The HTML of ``report``; with ``self_contained`` the CSS and JS are inline."""
+    inline: dict[str, Any] = {}
+    if self_contained:
+        inline = {"css": _asset("report.css"), "js": _asset("report.js")}
+    return _environment().get_template("report.html.j2").render(report=report, inline=inline)
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.PackageLoader("harness.report", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+
+
+def _asset(name: str) -> str:
+    return (resources.files("harness.report") / name).read_text(encoding="utf-8")
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    temporary = path.with_name(f".{path.name}.tmp")
+    temporary.write_text(text, encoding="utf-8")
+    temporary.replace(path)

@@ -1,0 +1,95 @@
+"""What a report computes from a failing frame's evidence files: clusters and depth colours.
+
+Nothing here decides a verdict; it only explains one.  A pixel *differs* by
+the rule of :mod:`harness.compare`: some colour channel is off by more than
+``color_threshold`` levels, or geometry covers it in one image and not in
+the other.  Coverage needs both depth images; without them only colour is
+used.  Boxes are ``(top, left, bottom, right)`` in pixels, bottom and right
+exclusive, largest cluster first.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True, kw_only=True)
+class Cluster:
+    """One connected group of differing pixels (8-connected) and its bounding box."""
+
+    top: int
+    left: int
+    bottom: int
+    right: int
+    pixels: int
+
+    @property
+    def width(self) -> int:
+        return self.right - self.left
+
+    @property
+    def height(self) -> int:
+        return self.bottom - self.top
+
+
+def differing_mask(
+    expected: NDArray[np.uint8],
+    actual: NDArray[np.uint8],
+    color_threshold: int,
+    depths: tuple[NDArray[np.float32], NDArray[np.float32]] | None = None,
+) -> NDArray[np.bool_]:
+    """``(H, W)`` True where the pixel differs; ``depths`` is (expected, actual) or None."""
+    if expected.shape != actual.shape:
+        raise ValueError(f"image sizes differ: {expected.shape} against {actual.shape}")
+    error = np.abs(actual.astype(np.int16) - expected.astype(np.int16)).max(axis=-1)
+    mask: NDArray[np.bool_] = error > color_threshold
+    if depths is not None and depths[0].shape == expected.shape[:2] == depths[1].shape:
+        mask |= (depths[0] > 0) != (depths[1] > 0)
+    return mask
+
+
+def clusters(mask: NDArray[np.bool_]) -> list[Cluster]:
+    """Connected clusters of ``mask`` from skimage's ``label``/``regionprops``, largest first."""
+    from skimage.measure import label, regionprops
+
+    if not mask.any():
+        return []
+    found = [
+        Cluster(
+            top=int(r.bbox[0]),
+            left=int(r.bbox[1]),
+            bottom=int(r.bbox[2]),
+            right=int(r.bbox[3]),
+            pixels=int(r.area),
+        )
+        for r in regionprops(label(mask, connectivity=2))  # type: ignore[no-untyped-call]
+    ]
+    return sorted(found, key=lambda c: (-c.pixels, c.top, c.left))
+
+
+def depth_difference_colours(
+    expected: NDArray[np.float32], actual: NDArray[np.float32]
+) -> tuple[NDArray[np.uint8], float]:
+    """A false-colour picture of ``actual − expected`` depth and the scale it was drawn at.
+
+    Where both images have geometry: white for no difference, shading to red
+    where the actual surface is farther and to blue where it is nearer, full
+    colour at the largest absolute difference (the returned scale, scene
+    units).  Covered in only one image: magenta.  Empty in both: black.
+    """
+    if expected.shape != actual.shape:
+        raise ValueError(f"depth sizes differ: {expected.shape} against {actual.shape}")
+    both = (expected > 0) & (actual > 0)
+    delta = np.where(both, actual.astype(np.float64) - expected, 0.0)
+    scale = float(np.abs(delta).max(initial=0.0))
+    strength = np.abs(delta) / scale if scale > 0 else np.zeros_like(delta)
+    fade = (255 * (1 - strength)).astype(np.uint8)
+    picture = np.zeros((*expected.shape, 3), dtype=np.uint8)
+    farther, nearer = both & (delta >= 0), both & (delta < 0)
+    picture[farther] = np.stack([np.full_like(fade, 255), fade, fade], axis=-1)[farther]
+    picture[nearer] = np.stack([fade, fade, np.full_like(fade, 255)], axis=-1)[nearer]
+    picture[(expected > 0) != (actual > 0)] = (255, 0, 255)
+    return picture, scale
