@@ -27,6 +27,8 @@ PROBLEMS = frozenset({"fail", "error", "missing"})
 #: The largest cluster's crop is drawn at most this many pixels on its longer side.
 CROP_SIDE = 160
 CROP_MARGIN = 2
+#: Panes open at the zoom that draws the image about this many pixels wide.
+FIT_SIDE = 256
 
 Link = Callable[[Path], str]
 """Turns an evidence file into the URL the page uses (relative path or ``data:`` URI)."""
@@ -66,6 +68,7 @@ class Images:
     second: str = "actual"
     width: int = 0
     height: int = 0
+    zoom: int = 1  # the zoom the panes open at
     boxes: tuple[Cluster, ...] = ()
     crop: Crop | None = None
 
@@ -306,7 +309,8 @@ def _images(
     if shown is None:
         return links
     height, width = shown.shape[:2]
-    links = replace(links, width=width, height=height)
+    zoom = max(1, min(16, FIT_SIDE // max(width, height)))
+    links = replace(links, width=width, height=height, zoom=zoom)
     if expected is None or actual is None or expected.shape != actual.shape:
         return links
     depth_e = read_depth(depths[0]) if depths[0] else None

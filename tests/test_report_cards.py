@@ -1,0 +1,221 @@
+"""The report's view model: order, merging, the accept command, metrics beside tolerances."""
+
+from __future__ import annotations
+
+import shlex
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from harness.errors import UsageError
+from harness.report.cards import ORDER, Report, build_view
+from harness.report.sources import ResultsFile, read_results
+from tests.report_project import failing_run
+
+TOLERANCE = {"color_threshold": 8, "max_differing_pixels": 0, "max_depth_error": 1e-4}
+
+
+def frame(scene: str, name: str, status: str, **extra: Any) -> dict[str, Any]:
+    return {
+        "scene": scene,
+        "frame": name,
+        "status": status,
+        "tolerance": TOLERANCE,
+        "message": "",
+        "metrics": None,
+        "evidence": {"golden": None, "actual": None, "diff": None},
+        **extra,
+    }
+
+
+def check(scene: str, first: str, expect: str, status: str, **extra: Any) -> dict[str, Any]:
+    return {
+        "scene": scene,
+        "first": first,
+        "second": f"{first.split(':')[0]}:matrix",
+        "expect": expect,
+        "status": status,
+        "tolerance": TOLERANCE,
+        "rotation_gap_deg": 0.5,
+        "identical": False,
+        "metrics": None,
+        "evidence": {"golden": None, "actual": None, "diff": None},
+        **extra,
+    }
+
+
+def document(*scenes: dict[str, Any], **extra: Any) -> dict[str, Any]:
+    return {"schema": 1, "command": "check", "exit_code": 1, "scenes": list(scenes), **extra}
+
+
+def scene(
+    name: str, frames: list[Any], checks: list[Any] | None = None, error: str = ""
+) -> dict[str, Any]:
+    return {
+        "scene": name,
+        "script": f"scenes/{name}.py",
+        "error": error,
+        "frames": frames,
+        "checks": checks or [],
+    }
+
+
+def view(*files: ResultsFile) -> Report:
+    return build_view(files, link=lambda p: p.name, picture=lambda name, pixels: name)
+
+
+def results(folder: str, doc: dict[str, Any]) -> ResultsFile:
+    return ResultsFile(folder=Path(folder), document=doc)
+
+
+def test_failures_come_first_then_errors_missing_measured_and_passes_last() -> None:
+    doc = document(
+        scene(
+            "a",
+            [frame("a", "f1", "pass"), frame("a", "f2", "missing"), frame("a", "f3", "fail")],
+            [check("a", "f1:q", "measure", "measured"), check("a", "f1:e", "agree", "fail")],
+        ),
+        scene("broken", [], error="broken.py:1: does not parse"),
+        scene("b", [frame("b", "f1", "error"), frame("b", "f2", "pass")]),
+    )
+    report = view(results("out", doc))
+    assert [(c.status, c.scene, c.name) for c in report.cards] == [
+        ("fail", "a", "f3"),
+        ("fail", "a", "f1:e agree f1:matrix"),
+        ("error", "broken", "broken"),
+        ("error", "b", "f1"),
+        ("missing", "a", "f2"),
+        ("measured", "a", "f1:q measure f1:matrix"),
+        ("pass", "a", "f1"),
+        ("pass", "b", "f2"),
+    ]
+    assert list(dict.fromkeys(c.status for c in report.shown)) == list(ORDER[:4])
+    assert len(report.passes) == 2
+    assert [c.status for c in report.cards if c.problem] == [
+        "fail",
+        "fail",
+        "error",
+        "error",
+        "missing",
+    ]
+    assert report.scenes == ("a", "b", "broken")
+    assert dict(report.counts)["5 frames"] == (
+        ("fail", 1),
+        ("error", 1),
+        ("missing", 1),
+        ("pass", 2),
+    )
+
+
+def test_several_files_merge_and_a_frame_in_two_of_them_is_a_usage_error() -> None:
+    first = results("shard1", document(scene("a", [frame("a", "f1", "fail")])))
+    second = results("shard2", document(scene("b", [frame("b", "f1", "pass")])))
+    report = view(first, second)
+    assert {(c.scene, c.name, c.source) for c in report.cards} == {
+        ("a", "f1", "shard1/results.json"),
+        ("b", "f1", "shard2/results.json"),
+    }
+    again = results("shard3", document(scene("a", [frame("a", "f1", "pass")])))
+    with pytest.raises(UsageError) as caught:
+        view(first, again)
+    assert str(caught.value).count("\n") == 0
+    assert "a/f1 is in both shard1/results.json and shard3/results.json" in str(caught.value)
+
+
+def test_metrics_sit_beside_their_tolerances_and_the_broken_criterion_is_marked() -> None:
+    metrics = {
+        "differing_pixels": 12,
+        "differing_fraction": 0.003,
+        "coverage_mismatch": 2,
+        "max_color_error": 90,
+        "rms": 1.5,
+        "psnr": None,
+        "ssim": 0.99,
+        "max_depth_error": 5e-5,
+    }
+    report = view(results("out", document(scene("a", [frame("a", "f", "fail", metrics=metrics)]))))
+    rows = {row.name: row for row in report.cards[0].metrics}
+    assert rows["differing pixels"].failed and rows["differing pixels"].limit == "≤ 0"
+    assert not rows["max depth error"].failed and rows["max depth error"].limit == "≤ 0.0001"
+    assert rows["psnr"].value == "∞"
+    assert not any(row.failed for name, row in rows.items() if name not in {"differing pixels"})
+
+
+def test_a_differ_check_fails_without_any_metric_beyond_its_tolerance() -> None:
+    metrics = dict.fromkeys(("differing_pixels", "coverage_mismatch", "max_color_error"), 0)
+    record = check("a", "f:q", "differ", "fail", metrics={**metrics, "max_depth_error": 0.0})
+    card = view(results("out", document(scene("a", [], [record])))).cards[0]
+    assert card.expect == "differ" and card.rotation_gap == "0.5000°"
+    assert not any(row.failed for row in card.metrics)
+
+
+def test_the_accept_command_repeats_what_the_run_recorded() -> None:
+    failing = frame("a", "f1", "fail")
+    doc = document(
+        scene("a", [failing]),
+        program="python -m harness",
+        options={"scenes": "my scenes", "golden": "g", "backend": "egl"},
+    )
+    file = results("ci artifact/out", doc)
+    card = _with_actual(file, failing)
+    assert shlex.split(card.accept_command) == [
+        "python", "-m", "harness", "accept", "--from", "ci artifact/out",
+        "--scenes", "my scenes", "--golden", "g", "--backend", "egl", "a/f1",
+    ]  # fmt: skip
+    own = _with_actual(file, {**failing, "accept_command": "harness accept --from x a/f1"})
+    assert own.accept_command == "harness accept --from x a/f1"
+
+
+def _with_actual(file: ResultsFile, record: dict[str, Any]) -> Any:
+    """The card of ``record`` when its actual image exists (in a scratch folder)."""
+    import tempfile
+
+    from harness.report.files import write_rgb
+
+    with tempfile.TemporaryDirectory() as scratch:
+        actual = Path(scratch) / "f1.actual.png"
+        write_rgb(actual, np.zeros((4, 4, 3), dtype=np.uint8))
+        record = {**record, "evidence": {"golden": None, "actual": str(actual), "diff": None}}
+        doc = {**file.document, "scenes": [scene("a", [record])]}
+        return view(ResultsFile(folder=file.folder, document=doc)).cards[0]
+
+
+def test_passes_carry_no_images_and_no_command() -> None:
+    record = frame("a", "f1", "pass", evidence={"golden": "g.png", "actual": "a.png", "diff": None})
+    card = view(results("out", document(scene("a", [record])))).cards[0]
+    assert card.images.width == 0 and not card.images.actual and not card.accept_command
+
+
+def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> None:
+    project = failing_run(tmp_path / "run")
+    report = view(read_results(project.out))
+    card = next(c for c in report.cards if c.name == "a040")
+    images = card.images
+    assert (images.width, images.height, images.zoom) == (64, 64, 4)
+    assert images.expected == "a040.expected.png" and images.actual == "a040.actual.png"
+    assert images.diff == "a040.diff.png"
+    assert images.depth == "tiny/a040.depth-difference.png" and float(images.depth_scale) > 0
+    assert images.boxes and images.crop is not None
+    largest = images.boxes[0]
+    assert largest.pixels == max(b.pixels for b in images.boxes)
+    assert images.crop.top <= largest.top and images.crop.left <= largest.left
+    assert card.accept_command == shlex.join(
+        ["harness", "accept", "--from", str(project.out), "tiny/a040"]
+    )
+    check_card = next(c for c in report.cards if c.kind == "check" and c.status == "fail")
+    assert check_card.images.both and check_card.images.first == "a:quaternion"
+    assert not check_card.accept_command
+
+
+def test_evidence_is_found_in_a_moved_artifact(tmp_path: Path) -> None:
+    project = failing_run(tmp_path / "run")
+    moved = tmp_path / "downloaded"
+    shutil.copytree(project.out, moved)
+    shutil.rmtree(project.out)
+    shutil.rmtree(project.golden)  # the golden itself is gone too: its copy in the artifact is used
+    card = next(c for c in view(read_results(moved)).cards if c.name == "a040")
+    assert card.images.both and card.images.boxes
+    assert not card.images.depth  # the golden depth went with golden/: that view is left out
