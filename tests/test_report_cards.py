@@ -68,7 +68,7 @@ def view(*files: ResultsFile) -> Report:
 
 
 def results(folder: str, doc: dict[str, Any]) -> ResultsFile:
-    return ResultsFile(folder=Path(folder), document=doc)
+    return ResultsFile(path=Path(folder) / "results.json", document=doc)
 
 
 def test_failures_come_first_then_errors_missing_measured_and_passes_last() -> None:
@@ -180,7 +180,7 @@ def _with_actual(file: ResultsFile, record: dict[str, Any]) -> Any:
         write_rgb(actual, np.zeros((4, 4, 3), dtype=np.uint8))
         record = {**record, "evidence": {"golden": None, "actual": str(actual), "diff": None}}
         doc = {**file.document, "scenes": [scene("a", [record])]}
-        return view(ResultsFile(folder=file.folder, document=doc)).cards[0]
+        return view(ResultsFile(path=file.path, document=doc)).cards[0]
 
 
 def test_passes_carry_no_images_and_no_command() -> None:

@@ -128,28 +128,44 @@ class Report:
 
 def build_view(files: Iterable[ResultsFile], link: Link, picture: Picture) -> Report:
     """Cards of every result in ``files``; a frame or check in two files is a usage error."""
-    cards: list[Card] = []
-    seen: dict[str, Path] = {}
-    sources = []
-    for file in files:
-        sources.append(_source_view(file))
-        for card in _cards(file, link, picture):
-            key = f"{card.kind}:{card.scene}/{card.name}"
-            if key in seen:
-                raise UsageError(
-                    f"{card.scene}/{card.name} is in both {seen[key]} and {file.path}; "
-                    "each frame and check may come from one results file only"
-                )
-            seen[key] = file.path
-            cards.append(card)
+    files = list(files)
+    check_unique(files)
+    cards = [card for file in files for card in _cards(file, link, picture)]
     rank = {status: index for index, status in enumerate(ORDER)}
     cards.sort(key=lambda c: rank.get(c.status, len(ORDER)))
     return Report(
         cards=tuple(cards),
-        sources=tuple(sources),
+        sources=tuple(_source_view(file) for file in files),
         counts=_counts(cards),
         scenes=tuple(sorted({c.scene for c in cards})),
     )
+
+
+def check_unique(files: Iterable[ResultsFile]) -> None:
+    """Raise :class:`UsageError` naming the first frame, check or scene error in two files."""
+    seen: dict[tuple[str, str], Path] = {}
+    for file in files:
+        for key in _keys(file.document):
+            if key in seen:
+                raise UsageError(
+                    f"{key[1]} is in both {seen[key]} and {file.path}; "
+                    "each frame and check may come from one results file only"
+                )
+            seen[key] = file.path
+
+
+def _keys(document: dict[str, Any]) -> Iterable[tuple[str, str]]:
+    for scene in document["scenes"]:
+        if scene.get("error"):
+            yield "scene", str(scene.get("scene", ""))
+        for frame in scene.get("frames", []):
+            yield "frame", f"{frame['scene']}/{frame['frame']}"
+        for check in scene.get("checks", []):
+            yield "check", f"{check['scene']}: {_check_name(check)}"
+
+
+def _check_name(record: dict[str, Any]) -> str:
+    return f"{record['first']} {record['expect']} {record['second']}"
 
 
 def _counts(cards: list[Card]) -> tuple[tuple[str, tuple[tuple[str, int], ...]], ...]:
@@ -254,7 +270,7 @@ def _check_card(
 ) -> Card:
     scene, status = str(record["scene"]), str(record["status"])
     first, second, expect = str(record["first"]), str(record["second"]), str(record["expect"])
-    name = f"{first} {expect} {second}"
+    name = _check_name(record)
     gap = record.get("rotation_gap_deg")
     card = Card(
         id=_id("check", scene, first, expect, second),

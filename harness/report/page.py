@@ -33,7 +33,6 @@ PICTURES = "report-files"
 
 def write_report(files: Iterable[ResultsFile], out_dir: Path, *, self_contained: bool) -> Path:
     """Build the page for ``files`` in ``out_dir`` and return its path."""
-    out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="harness-report-") as scratch:
         pictures = Path(scratch) if self_contained else out_dir / PICTURES
 
@@ -50,6 +49,7 @@ def write_report(files: Iterable[ResultsFile], out_dir: Path, *, self_contained:
 
         report = build_view(files, link, picture)
         html = render_page(report, self_contained=self_contained)
+    out_dir.mkdir(parents=True, exist_ok=True)
     page = out_dir / PAGE
     if not self_contained:
         for asset in ASSETS:

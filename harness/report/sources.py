@@ -22,14 +22,15 @@ SUPPORTED_SCHEMA = 1
 
 @dataclass(frozen=True, kw_only=True)
 class ResultsFile:
-    """One ``results.json``: its folder as the user named it, and its document."""
+    """One results file, by the path the user gave, and its document."""
 
-    folder: Path
+    path: Path
     document: dict[str, Any]
 
     @property
-    def path(self) -> Path:
-        return self.folder / "results.json"
+    def folder(self) -> Path:
+        """The run's out folder: where the file is."""
+        return self.path.parent
 
     def locate(self, scene: str, *candidates: str | None) -> Path | None:
         """The first candidate found: by name in ``<folder>/<scene>/``, else as recorded."""
@@ -60,4 +61,4 @@ def read_results(path: Path) -> ResultsFile:
             f"{file}: results schema {document.get('schema')!r} is not supported "
             f"(this harness reads schema {SUPPORTED_SCHEMA})"
         )
-    return ResultsFile(folder=file.parent, document=document)
+    return ResultsFile(path=file, document=document)
