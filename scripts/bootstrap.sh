@@ -2,7 +2,8 @@
 # Set up everything `make check` and `make test` need, idempotently:
 #   1. the OSMesa system library (Debian's libosmesa6), installed with apt when root;
 #   2. a virtual environment in .venv with the pinned rendering stack;
-#   3. with "dev", the pinned test and lint tools.
+#   3. with "dev", the pinned test and lint tools, and Debian's chromium for the
+#      report's browser tests (installed with apt when root; never Playwright's own).
 # Usage: scripts/bootstrap.sh runtime|dev
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,18 @@ if ! ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so'; then
   else
     echo "bootstrap: OSMesa is missing. Install it, then run this again:" >&2
     echo "    sudo apt-get install libosmesa6" >&2
+    exit 2
+  fi
+fi
+
+if [ "$profile" = dev ] && ! [ -x /usr/bin/chromium ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "bootstrap: installing chromium (the report's browser tests) with apt-get" >&2
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+  else
+    echo "bootstrap: the report's browser tests need Debian's chromium. Install it, then run this again:" >&2
+    echo "    sudo apt-get install chromium" >&2
     exit 2
   fi
 fi

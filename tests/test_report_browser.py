@@ -1,0 +1,227 @@
+"""The report in a real browser: Debian's chromium driven by Playwright, over ``file://``.
+
+Playwright's own browser download is never used (``executable_path`` names
+the system's chromium, which ``scripts/bootstrap.sh dev`` installs with apt).
+Every interaction is judged by what is on screen: pixels of element
+screenshots, or the page's own state.
+"""
+
+from __future__ import annotations
+
+import io
+import shlex
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from harness.cli import COMMANDS, main
+from harness.report import build_report, read_results
+from harness.report.cards import ORDER
+from tests.report_project import HOSTILE, HOSTILE_FILE, failing_run
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(),
+    reason=f"{CHROMIUM} is absent: install Debian's chromium (scripts/bootstrap.sh dev does)",
+)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = failing_run(tmp_path_factory.mktemp("browser")).out
+    return build_report([read_results(out)], out)
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=str(CHROMIUM))
+        yield chromium
+        chromium.close()
+
+
+class Visit:
+    """A page of the report, with everything it logged and asked for."""
+
+    def __init__(self, browser: Any, report: Path) -> None:
+        self.context = browser.new_context(viewport={"width": 1400, "height": 900})
+        self.context.grant_permissions(["clipboard-read", "clipboard-write"])
+        self.page = self.context.new_page()
+        self.errors: list[str] = []
+        self.requests: list[str] = []
+        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.on("request", lambda r: self.requests.append(r.url))
+        self.page.goto(report.as_uri())
+
+    def card(self, name: str) -> Any:
+        return self.page.locator(f'.card[data-name="{name}"]')
+
+    def pixels(self, locator: Any) -> np.ndarray[Any, Any]:
+        return np.asarray(Image.open(io.BytesIO(locator.screenshot())).convert("RGB"))
+
+    def current(self) -> str | None:
+        value: str | None = self.page.evaluate(
+            "document.querySelector('.card.current')?.dataset.name ?? null"
+        )
+        return value
+
+
+@pytest.fixture
+def visit(browser: Any, report: Path) -> Iterator[Visit]:
+    opened = Visit(browser, report)
+    yield opened
+    opened.context.close()
+
+
+def test_opens_over_file_with_no_console_errors_and_nothing_leaves_file(visit: Visit) -> None:
+    page = visit.page
+    page.locator("#passes summary").click()
+    height = page.evaluate("document.body.scrollHeight")
+    for y in range(0, height + 900, 400):  # bring every lazy image into view
+        page.evaluate(f"window.scrollTo(0, {y})")
+        page.wait_for_timeout(20)
+    page.wait_for_load_state("load")
+    assert visit.errors == []
+    assert any(url.startswith("file://") and url.endswith(".png") for url in visit.requests)
+    assert [u for u in visit.requests if not u.startswith(("file://", "data:"))] == []
+    assert page.evaluate("Array.from(document.images).every(i => i.complete && i.naturalWidth)")
+
+
+def test_failures_come_first(visit: Visit) -> None:
+    statuses = visit.page.eval_on_selector_all(".card", "cards => cards.map(c => c.dataset.status)")
+    assert statuses[0] == "fail"
+    assert statuses == sorted(statuses, key=ORDER.index)
+    assert visit.page.locator("#passes").get_attribute("open") is None
+
+
+def test_flip_shows_the_other_image_on_hover_and_on_f(visit: Visit) -> None:
+    flip = visit.card("tiny/a040").locator(".flip .canvas")
+    flip.scroll_into_view_if_needed()
+    visit.page.mouse.move(0, 0)
+    expected = visit.pixels(flip)
+    flip.hover()
+    hovered = visit.pixels(flip)
+    assert (hovered != expected).any()
+    visit.page.mouse.move(0, 0)
+    assert (visit.pixels(flip) == expected).all()
+    for _ in range(2):  # the second failure is tiny/a040
+        visit.page.keyboard.press("j")
+    assert visit.current() == "tiny/a040"
+    visit.page.keyboard.press("f")
+    flip.scroll_into_view_if_needed()
+    visit.page.mouse.move(0, 0)
+    assert (visit.pixels(flip) == hovered).all()
+
+
+@pytest.mark.parametrize("kind", ["swipe", "onion"])
+def test_swipe_and_onion_sliders_change_what_is_shown(visit: Visit, kind: str) -> None:
+    card = visit.card("tiny/a040")
+    canvas, slider = card.locator(f".{kind} .canvas"), card.locator(f".{kind}-slider")
+    canvas.scroll_into_view_if_needed()
+    seen = []
+    for value in ("0", "50", "100"):
+        slider.fill(value)
+        seen.append(visit.pixels(canvas))
+    assert (seen[0] != seen[1]).any() and (seen[1] != seen[2]).any() and (seen[0] != seen[2]).any()
+
+
+def test_zoom_scales_every_pane_in_step(visit: Visit) -> None:
+    card = visit.card("tiny/a040")
+    canvases = card.locator(".canvas")
+    before = visit.pixels(card.locator(".expected .scroll"))
+    assert {canvases.nth(i).bounding_box()["width"] for i in range(canvases.count())} == {256}
+    card.locator(".zoom").fill("12")
+    widths = {canvases.nth(i).bounding_box()["width"] for i in range(canvases.count())}
+    assert widths == {64 * 12}
+    assert (visit.pixels(card.locator(".expected .scroll")) != before).any()
+    scrolls = card.locator(".scroll")
+    scrolls.first.evaluate("s => { s.scrollLeft = 200; s.scrollTop = 150; }")
+    visit.page.wait_for_function(
+        "name => Array.from(document.querySelector(`.card[data-name='${name}']`)"
+        ".querySelectorAll('.scroll')).every(s => s.scrollLeft === 200 && s.scrollTop === 150)",
+        arg="tiny/a040",
+    )
+
+
+def test_keys_move_between_failures_and_skip_the_rest(visit: Visit) -> None:
+    page = visit.page
+    problems = page.eval_on_selector_all(".card.problem", "cards => cards.map(c => c.dataset.name)")
+    assert len(problems) == 5
+    header = page.locator("header.top").bounding_box()["height"]
+    visited = []
+    for key in ("j", "j", "ArrowDown", "j", "j", "j"):
+        page.keyboard.press(key)
+        visited.append(visit.current())
+        top = page.locator(".card.current").bounding_box()["y"]
+        assert header - 2 <= top < 900  # scrolled into view, below the sticky header
+    assert visited == [*problems, problems[0]]  # wraps round
+    page.keyboard.press("k")
+    assert visit.current() == problems[-1]
+    page.keyboard.press("ArrowUp")
+    assert visit.current() == problems[-2]
+
+
+def test_filters_by_scene_status_and_name(visit: Visit) -> None:
+    page = visit.page
+
+    def shown() -> list[str]:
+        names: list[str] = page.eval_on_selector_all(
+            "main .card:not([hidden])", "cards => cards.map(c => c.dataset.name)"
+        )
+        return names
+
+    page.select_option("#filter-scene", "tiny")
+    tiny = shown()
+    assert tiny[:3] == ["tiny/a040", "tiny/a090", "tiny/a000"]
+    assert len(tiny) == 3 + 9 and all(name.startswith("tiny/") for name in tiny)  # 9 checks
+    page.locator("#filters input[value=pass]").uncheck()
+    assert shown() == ["tiny/a040", "tiny/a090"]
+    page.fill("#filter-text", "A09")
+    assert shown() == ["tiny/a090"]
+    page.locator("body").click(position={"x": 5, "y": 5})
+    page.keyboard.press("j")
+    assert visit.current() == "tiny/a090"  # the keys visit only what is shown
+
+
+def test_the_copied_accept_command_is_exactly_the_command(visit: Visit, report: Path) -> None:
+    card = visit.card("tiny/a040")
+    card.locator("button.copy").click()
+    expected = shlex.join(["harness", "accept", "--from", str(report.parent), "tiny/a040"])
+    visit.page.wait_for_function(
+        "() => document.querySelector('button.copy').textContent === 'copied'"
+    )
+    copied = visit.page.evaluate("navigator.clipboard.readText()")
+    assert copied == expected == card.locator(".accept-command").inner_text()
+
+
+@pytest.mark.skipif(
+    "accept" not in COMMANDS,
+    reason="`harness accept` is built separately (issue #6, part 3); "
+    "this test runs the copied command once it exists",
+)
+def test_the_copied_accept_command_runs(visit: Visit) -> None:  # pragma: no cover - see reason
+    card = visit.card("tiny/a040")
+    card.locator("button.copy").click()
+    copied = visit.page.evaluate("navigator.clipboard.readText()")
+    words = shlex.split(copied)
+    assert words[:2] == ["harness", "accept"]
+    assert main(words[1:]) == 0
+
+
+def test_metacharacters_show_literally_and_inject_nothing(visit: Visit) -> None:
+    page = visit.page
+    error = visit.card(f"{HOSTILE_FILE}/{HOSTILE_FILE}")
+    assert HOSTILE in error.locator(".message").inner_text()
+    assert error.locator(".title").inner_text() == f"{HOSTILE_FILE}/{HOSTILE_FILE}"
+    assert page.locator('img[src="x"]').count() == 0
+    assert page.locator("main b, main i, header i").count() == 0
+    assert page.title() != "pwned"
+    assert HOSTILE_FILE in page.locator("#filter-scene").inner_text()
