@@ -8,6 +8,8 @@ than stopping the whole report.
 from __future__ import annotations
 
 import base64
+import struct
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -27,25 +29,47 @@ def read_depth(path: Path) -> NDArray[np.float32] | None:
     return None if pixels is None or pixels.shape[-1] != 1 else pixels[..., 0].astype(np.float32)
 
 
-def write_rgb(path: Path, pixels: NDArray[np.uint8]) -> None:
-    """Write ``(H, W, 3) uint8`` as PNG, making the folder."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
+    """``(H, W, 3) uint8`` as a PNG file: 8-bit RGB, no filter, zlib level 1.
+
+    The report's own pictures are written this way because it is several
+    times faster than a general encoder at default settings (the pictures
+    are mostly flat), and a report of many failures writes one per frame.
+    """
     height, width, channels = pixels.shape
-    output = oiio.ImageOutput.create(str(path))
-    if output is None:
-        raise OSError(f"{path}: cannot write PNG: {oiio.geterror()}")
-    try:
-        spec = oiio.ImageSpec(width, height, channels, oiio.UINT8)
-        if not output.open(str(path), spec) or not output.write_image(np.ascontiguousarray(pixels)):
-            raise OSError(f"{path}: write failed: {output.geterror()}")
-    finally:
-        output.close()
+    if channels != 3:
+        raise ValueError(f"expected (H, W, 3) RGB, got {pixels.shape}")
+    rows = np.zeros((height, 1 + width * 3), dtype=np.uint8)  # filter byte 0: none
+    rows[:, 1:] = pixels.reshape(height, width * 3)
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"".join(
+        (
+            b"\x89PNG\r\n\x1a\n",
+            _chunk(b"IHDR", header),
+            _chunk(b"IDAT", zlib.compress(rows.tobytes(), 1)),
+            _chunk(b"IEND", b""),
+        )
+    )
+
+
+def _chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def write_rgb(path: Path, pixels: NDArray[np.uint8]) -> None:
+    """Write ``(H, W, 3) uint8`` as PNG (:func:`png_bytes`), making the folder."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(png_bytes(pixels))
 
 
 def data_uri(path: Path) -> str:
     """The file as a ``data:`` URI (PNG, or any other bytes as octet-stream)."""
     kind = "image/png" if path.suffix.lower() == ".png" else "application/octet-stream"
-    return f"data:{kind};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
+    return png_uri(path.read_bytes(), kind)
+
+
+def png_uri(data: bytes, kind: str = "image/png") -> str:
+    return f"data:{kind};base64,{base64.b64encode(data).decode('ascii')}"
 
 
 def _read(path: Path, pixel_type: oiio.BASETYPE) -> NDArray[np.generic] | None:

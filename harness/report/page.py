@@ -10,7 +10,6 @@ whole report.  Nothing on the page is fetched from anywhere else.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Iterable
 from importlib import resources
 from pathlib import Path
@@ -22,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from harness.report.cards import Report, build_view
-from harness.report.files import data_uri, write_rgb
+from harness.report.files import data_uri, png_bytes, png_uri, write_rgb
 from harness.report.sources import ResultsFile
 
 PAGE = "index.html"
@@ -33,22 +32,22 @@ PICTURES = "report-files"
 
 def write_report(files: Iterable[ResultsFile], out_dir: Path, *, self_contained: bool) -> Path:
     """Build the page for ``files`` in ``out_dir`` and return its path."""
-    with tempfile.TemporaryDirectory(prefix="harness-report-") as scratch:
-        pictures = Path(scratch) if self_contained else out_dir / PICTURES
+    page_dir = os.path.abspath(out_dir)
 
-        def link(path: Path) -> str:
-            if self_contained:
-                return data_uri(path)
-            relative = os.path.relpath(path.resolve(), out_dir.resolve())
-            return quote(Path(relative).as_posix())
+    def link(path: Path) -> str:
+        if self_contained:
+            return data_uri(path)
+        return quote(Path(os.path.relpath(os.path.abspath(path), page_dir)).as_posix())
 
-        def picture(name: str, pixels: NDArray[np.uint8]) -> str:
-            path = pictures / name
-            write_rgb(path, pixels)
-            return link(path)
+    def picture(name: str, pixels: NDArray[np.uint8]) -> str:
+        if self_contained:
+            return png_uri(png_bytes(pixels))
+        path = out_dir / PICTURES / name
+        write_rgb(path, pixels)
+        return link(path)
 
-        report = build_view(files, link, picture)
-        html = render_page(report, self_contained=self_contained)
+    report = build_view(files, link, picture)
+    html = render_page(report, self_contained=self_contained)
     out_dir.mkdir(parents=True, exist_ok=True)
     page = out_dir / PAGE
     if not self_contained:

@@ -44,8 +44,11 @@ def differing_mask(
     """``(H, W)`` True where the pixel differs; ``depths`` is (expected, actual) or None."""
     if expected.shape != actual.shape:
         raise ValueError(f"image sizes differ: {expected.shape} against {actual.shape}")
-    error = np.abs(actual.astype(np.int16) - expected.astype(np.int16)).max(axis=-1)
-    mask: NDArray[np.bool_] = error > color_threshold
+    # |a − b| in uint8 without overflow, then the largest channel (``max(axis=-1)`` is slower)
+    error = np.maximum(actual, expected) - np.minimum(actual, expected)
+    mask: NDArray[np.bool_] = (
+        np.maximum(np.maximum(error[..., 0], error[..., 1]), error[..., 2]) > color_threshold
+    )
     if depths is not None and depths[0].shape == expected.shape[:2] == depths[1].shape:
         mask |= (depths[0] > 0) != (depths[1] > 0)
     return mask
@@ -82,14 +85,19 @@ def depth_difference_colours(
     """
     if expected.shape != actual.shape:
         raise ValueError(f"depth sizes differ: {expected.shape} against {actual.shape}")
-    both = (expected > 0) & (actual > 0)
-    delta = np.where(both, actual.astype(np.float64) - expected, 0.0)
+    covered_e, covered_a = expected > 0, actual > 0
+    both = covered_e & covered_a
+    delta = np.where(both, actual - expected, np.float32(0))
     scale = float(np.abs(delta).max(initial=0.0))
-    strength = np.abs(delta) / scale if scale > 0 else np.zeros_like(delta)
-    fade = (255 * (1 - strength)).astype(np.uint8)
-    picture = np.zeros((*expected.shape, 3), dtype=np.uint8)
-    farther, nearer = both & (delta >= 0), both & (delta < 0)
-    picture[farther] = np.stack([np.full_like(fade, 255), fade, fade], axis=-1)[farther]
-    picture[nearer] = np.stack([fade, fade, np.full_like(fade, 255)], axis=-1)[nearer]
-    picture[(expected > 0) != (actual > 0)] = (255, 0, 255)
+    if scale > 0:
+        fade = (255 * (1 - np.abs(delta) / np.float32(scale))).astype(np.uint8)
+    else:
+        fade = np.full(delta.shape, 255, dtype=np.uint8)
+    farther = delta >= 0
+    picture = np.empty((*expected.shape, 3), dtype=np.uint8)
+    picture[..., 0] = np.where(farther, 255, fade)
+    picture[..., 1] = fade
+    picture[..., 2] = np.where(farther, fade, 255)
+    picture[~both] = 0
+    picture[covered_e != covered_a] = (255, 0, 255)
     return picture, scale
