@@ -191,13 +191,19 @@ def test_passes_carry_no_images_and_no_command() -> None:
 
 def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> None:
     project = failing_run(tmp_path / "run")
-    report = view(read_results(project.out))
+    results = read_results(project.out)
+    report = view(results)
     card = next(c for c in report.cards if c.name == "a040")
+    record = next(
+        f for s in results.document["scenes"] for f in s["frames"] if f["frame"] == "a040"
+    )
     images = card.images
     assert (images.width, images.height, images.zoom) == (64, 64, 4)
     assert images.expected == "a040.expected.png" and images.actual == "a040.actual.png"
     assert images.diff == "a040.diff.png"
-    assert images.depth == "tiny/a040.depth-difference.png" and float(images.depth_scale) > 0
+    assert images.depth == "tiny/a040.depth-difference.png"
+    # from the tolerance to the largest difference, which check measured too
+    assert images.depth_scale == f"0.0001 … {record['metrics']['max_depth_error']:.3g}"
     assert images.boxes and images.crop is not None
     largest = images.boxes[0]
     assert largest.pixels == max(b.pixels for b in images.boxes)

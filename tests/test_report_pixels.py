@@ -4,13 +4,20 @@ and against the metrics ``check`` itself recorded."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from harness.report.files import read_depth, read_rgb
-from harness.report.pixels import Cluster, clusters, depth_difference_colours, differing_mask
+from harness.report.pixels import (
+    MIN_TINT,
+    Cluster,
+    clusters,
+    depth_difference_colours,
+    differing_mask,
+)
 from tests.report_project import failing_run
 
 
@@ -50,16 +57,19 @@ def test_clusters_are_eight_connected_and_largest_first() -> None:
     assert clusters(np.zeros((4, 4), dtype=bool)) == []
 
 
-def test_depth_colours_show_sign_size_and_coverage() -> None:
-    expected = np.array([[1.0, 1.0, 1.0, 1.0, 0.0, 0.0]], dtype=np.float32)
-    actual = np.array([[1.0, 1.5, 0.5, 1.25, 1.0, 0.0]], dtype=np.float32)
-    picture, scale = depth_difference_colours(expected, actual)
-    assert scale == 0.5
+def test_depth_colours_show_sign_and_size_on_a_log_scale_past_the_tolerance() -> None:
+    midway = 1 + math.sqrt(0.01 * 0.5)  # halfway from the tolerance to the largest, in log
+    expected = np.array([[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0]], dtype=np.float32)
+    actual = np.array([[1.0, 1.5, 0.5, 1.005, midway, 0.0, 0.0]], dtype=np.float32)
+    picture, largest = depth_difference_colours(expected, actual, 0.01)
+    assert largest == 0.5
+    tint = int(255 * (1 - (MIN_TINT + (1 - MIN_TINT) * 0.5)))
     assert picture[0].tolist() == [
         [255, 255, 255],  # same depth
         [255, 0, 0],  # farther by the most
         [0, 0, 255],  # nearer by the most
-        [255, 127, 127],  # farther by half the most
+        [255, 255, 255],  # within tolerance
+        [255, tint, tint],  # farther, halfway on the log scale
         [255, 0, 255],  # covered in one only
         [0, 0, 0],  # empty in both
     ]

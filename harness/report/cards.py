@@ -335,8 +335,10 @@ def _images(
     depth_url = depth_scale = ""
     if depth_e is not None and depth_a is not None and depth_e.shape == depth_a.shape:
         pair = (depth_e, depth_a)
-        colours, scale = depth_difference_colours(depth_e, depth_a)
-        depth_url, depth_scale = picture(f"{label}.depth-difference.png", colours), f"{scale:.3g}"
+        allowed = float(tolerance.get("max_depth_error", 0.0))
+        colours, scale = depth_difference_colours(depth_e, depth_a, allowed)
+        depth_url = picture(f"{label}.depth-difference.png", colours)
+        depth_scale = f"{allowed:g} … {scale:.3g}"
     found = clusters(
         differing_mask(expected, actual, int(tolerance.get("color_threshold", 0)), pair)
     )

@@ -10,10 +10,14 @@ exclusive, largest cluster first.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+#: How strongly a depth difference just past the tolerance is tinted (0 white, 1 full colour).
+MIN_TINT = 0.25
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -74,25 +78,31 @@ def clusters(mask: NDArray[np.bool_]) -> list[Cluster]:
 
 
 def depth_difference_colours(
-    expected: NDArray[np.float32], actual: NDArray[np.float32]
+    expected: NDArray[np.float32], actual: NDArray[np.float32], tolerance: float
 ) -> tuple[NDArray[np.uint8], float]:
-    """A false-colour picture of ``actual − expected`` depth and the scale it was drawn at.
+    """A false-colour picture of ``actual − expected`` depth, and its largest absolute value.
 
-    Where both images have geometry: white for no difference, shading to red
-    where the actual surface is farther and to blue where it is nearer, full
-    colour at the largest absolute difference (the returned scale, scene
-    units).  Covered in only one image: magenta.  Empty in both: black.
+    Where both images have geometry: white within ``tolerance``; beyond it,
+    red where the actual surface is farther and blue where it is nearer, on
+    a log scale from a pale tint just past the tolerance to full colour at
+    the largest difference.  A log scale, because one occluding edge can be
+    off by a whole unit while a face tilted by 0.1° is off by 1e-3: both
+    must show.  Covered in only one image: magenta.  Empty in both: black.
     """
     if expected.shape != actual.shape:
         raise ValueError(f"depth sizes differ: {expected.shape} against {actual.shape}")
     covered_e, covered_a = expected > 0, actual > 0
     both = covered_e & covered_a
     delta = np.where(both, actual - expected, np.float32(0))
-    scale = float(np.abs(delta).max(initial=0.0))
-    if scale > 0:
-        fade = (255 * (1 - np.abs(delta) / np.float32(scale))).astype(np.uint8)
-    else:
-        fade = np.full(delta.shape, 255, dtype=np.uint8)
+    size = np.abs(delta)
+    largest = float(size.max(initial=0.0))
+    floor = max(tolerance, 1e-12)
+    beyond = size > floor
+    strength = np.zeros(delta.shape, dtype=np.float32)
+    if largest > floor:
+        ratio = np.log(np.maximum(size, floor) / floor) / np.float32(math.log(largest / floor))
+        strength = np.where(beyond, MIN_TINT + (1 - MIN_TINT) * ratio, 0)
+    fade = (255 * (1 - strength)).astype(np.uint8)
     farther = delta >= 0
     picture = np.empty((*expected.shape, 3), dtype=np.uint8)
     picture[..., 0] = np.where(farther, 255, fade)
@@ -100,4 +110,4 @@ def depth_difference_colours(
     picture[..., 2] = np.where(farther, fade, 255)
     picture[~both] = 0
     picture[covered_e != covered_a] = (255, 0, 255)
-    return picture, scale
+    return picture, largest
