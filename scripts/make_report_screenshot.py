@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import os
 import shutil
 import sys
 import tempfile
@@ -96,8 +95,8 @@ def screenshot(page: Path, target: Path) -> None:
 
 
 def main() -> int:
-    with tempfile.TemporaryDirectory() as scratch:
-        os.chdir(scratch)  # so that the page shows the short relative paths a user would type
+    # in a scratch folder, so that the page shows the short relative paths a user would type
+    with tempfile.TemporaryDirectory() as scratch, contextlib.chdir(scratch):
         out = failing_run()
         page = build_report([read_results(out)], out)
         screenshot(page.resolve(), TARGET)
