@@ -24,3 +24,4 @@ bench:
 	@bash scripts/bootstrap.sh dev
 	$(BIN)/python benchmarks/bench_quaternion.py
 	$(BIN)/python benchmarks/bench_check.py
+	$(BIN)/python benchmarks/bench_report.py

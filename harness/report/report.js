@@ -1,42 +1,46 @@
 // harness report: filters, keyboard, flip, swipe, onion skin, zoom, copy. No network.
+// Every handler is delegated from the document, so a page of thousands of cards
+// costs nothing to start.
 "use strict";
 (function () {
-  const cards = Array.from(document.querySelectorAll(".card"));
+  const filters = document.getElementById("filters");
   const scene = document.getElementById("filter-scene");
   const text = document.getElementById("filter-text");
-  const statuses = Array.from(document.querySelectorAll("#filters input[name=status]"));
   const shown = document.getElementById("shown-count");
-  let current = -1;
+  let cards = null;
+  let current = null;
+
+  function allCards() {
+    if (!cards) cards = Array.from(document.querySelectorAll(".card"));
+    return cards;
+  }
 
   function applyFilters() {
-    const wanted = new Set(statuses.filter((box) => box.checked).map((box) => box.value));
+    const statuses = filters.querySelectorAll("input[name=status]");
+    const wanted = new Set(Array.from(statuses).filter((b) => b.checked).map((b) => b.value));
     const needle = text.value.trim().toLowerCase();
     let count = 0;
-    for (const card of cards) {
+    for (const card of allCards()) {
       const visible =
         (!scene.value || card.dataset.scene === scene.value) &&
         wanted.has(card.dataset.status) &&
         (!needle || card.dataset.name.toLowerCase().includes(needle));
-      card.hidden = !visible;
+      if (card.hidden === visible) card.hidden = !visible;
       if (visible) count += 1;
     }
-    shown.textContent = count + " of " + cards.length + " shown";
+    shown.textContent = count + " of " + allCards().length + " shown";
   }
-  document.getElementById("filters").addEventListener("input", applyFilters);
-  document.getElementById("filters").addEventListener("submit", (event) => event.preventDefault());
-  applyFilters();
-
-  function problems() {
-    return cards.filter((card) => card.classList.contains("problem") && !card.hidden);
-  }
+  filters.addEventListener("input", applyFilters);
+  filters.addEventListener("submit", (event) => event.preventDefault());
 
   function move(step) {
-    const list = problems();
+    const list = allCards().filter((c) => c.classList.contains("problem") && !c.hidden);
     if (!list.length) return;
-    const at = list.indexOf(cards[current]);
-    const next = list[at < 0 ? (step > 0 ? 0 : list.length - 1) : (at + step + list.length) % list.length];
-    if (current >= 0) cards[current].classList.remove("current");
-    current = cards.indexOf(next);
+    const at = list.indexOf(current);
+    const next =
+      list[at < 0 ? (step > 0 ? 0 : list.length - 1) : (at + step + list.length) % list.length];
+    if (current) current.classList.remove("current");
+    current = next;
     next.classList.add("current");
     next.focus({ preventScroll: true });
     next.scrollIntoView({ block: "start" });
@@ -46,8 +50,7 @@
   function setZoom(viewer, zoom) {
     const value = Math.max(1, Math.min(16, Math.round(zoom)));
     viewer.style.setProperty("--zoom", String(value));
-    const slider = viewer.querySelector(".zoom");
-    slider.value = String(value);
+    viewer.querySelector(".zoom").value = String(value);
     viewer.querySelector(".zoom-value").textContent = value + "×";
   }
 
@@ -55,12 +58,11 @@
     const tag = event.target.tagName;
     if (tag === "INPUT" || tag === "SELECT" || tag === "TEXTAREA") return;
     if (event.ctrlKey || event.metaKey || event.altKey) return;
-    const card = current >= 0 ? cards[current] : null;
-    const viewer = card ? card.querySelector(".viewer") : null;
+    const viewer = current ? current.querySelector(".viewer") : null;
     if (event.key === "j" || event.key === "ArrowDown") move(1);
     else if (event.key === "k" || event.key === "ArrowUp") move(-1);
-    else if (event.key === "f" && card) {
-      const flip = card.querySelector(".flip");
+    else if (event.key === "f" && current) {
+      const flip = current.querySelector(".flip");
       if (flip) flip.classList.toggle("flipped");
     } else if ((event.key === "+" || event.key === "=") && viewer) {
       setZoom(viewer, Number(viewer.querySelector(".zoom").value) * 2);
@@ -70,42 +72,42 @@
     event.preventDefault();
   });
 
-  for (const viewer of document.querySelectorAll(".viewer")) {
-    const scrolls = Array.from(viewer.querySelectorAll(".scroll"));
-    let syncing = false;
-    for (const scroll of scrolls) {
-      scroll.addEventListener("scroll", () => {
-        if (syncing) return;
-        syncing = true;
-        for (const other of scrolls) {
-          if (other !== scroll) {
-            other.scrollLeft = scroll.scrollLeft;
-            other.scrollTop = scroll.scrollTop;
-          }
+  document.addEventListener("input", (event) => {
+    const control = event.target;
+    const viewer = control.closest(".viewer");
+    if (!viewer) return;
+    if (control.classList.contains("zoom")) setZoom(viewer, Number(control.value));
+    else if (control.classList.contains("swipe-slider")) {
+      control.closest(".swipe").style.setProperty("--swipe", control.value + "%");
+    } else if (control.classList.contains("onion-slider")) {
+      control.closest(".onion").style.setProperty("--onion", String(control.value / 100));
+    }
+  });
+
+  document.addEventListener("change", (event) => {
+    const control = event.target;
+    if (control.classList.contains("show-boxes")) {
+      control.closest(".viewer").classList.toggle("no-boxes", !control.checked);
+    }
+  });
+
+  let syncing = false;
+  document.addEventListener(
+    "scroll",
+    (event) => {
+      const pane = event.target;
+      if (syncing || !(pane instanceof Element) || !pane.classList.contains("scroll")) return;
+      syncing = true;
+      for (const other of pane.closest(".viewer").querySelectorAll(".scroll")) {
+        if (other !== pane) {
+          other.scrollLeft = pane.scrollLeft;
+          other.scrollTop = pane.scrollTop;
         }
-        syncing = false;
-      });
-    }
-    viewer.querySelector(".zoom").addEventListener("input", (event) => {
-      setZoom(viewer, Number(event.target.value));
-    });
-    const boxes = viewer.querySelector(".show-boxes");
-    if (boxes) {
-      boxes.addEventListener("change", () => viewer.classList.toggle("no-boxes", !boxes.checked));
-    }
-    const swipe = viewer.querySelector(".swipe-slider");
-    if (swipe) {
-      swipe.addEventListener("input", () => {
-        swipe.closest(".swipe").style.setProperty("--swipe", swipe.value + "%");
-      });
-    }
-    const onion = viewer.querySelector(".onion-slider");
-    if (onion) {
-      onion.addEventListener("input", () => {
-        onion.closest(".onion").style.setProperty("--onion", String(onion.value / 100));
-      });
-    }
-  }
+      }
+      syncing = false;
+    },
+    true
+  );
 
   function copyText(value) {
     if (navigator.clipboard && window.isSecureContext) {
@@ -115,17 +117,17 @@
     area.value = value;
     document.body.appendChild(area);
     area.select();
-    document.execCommand("copy");
+    const done = document.execCommand("copy");
     area.remove();
-    return Promise.resolve();
+    return done ? Promise.resolve() : Promise.reject(new Error("copy refused"));
   }
 
-  for (const button of document.querySelectorAll("button.copy")) {
-    button.addEventListener("click", () => {
-      copyText(button.dataset.copy).then(
-        () => { button.textContent = "copied"; },
-        () => { button.textContent = "copy failed: select the command"; }
-      );
-    });
-  }
+  document.addEventListener("click", (event) => {
+    const button = event.target.closest("button.copy");
+    if (!button) return;
+    copyText(button.dataset.copy).then(
+      () => { button.textContent = "copied"; },
+      () => { button.textContent = "copy failed: select the command"; }
+    );
+  });
 })();
