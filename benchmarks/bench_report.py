@@ -17,6 +17,9 @@
    DOMContentLoaded, best and median of R.  Goal: ≤ 2 s.
 3. The passing path: the report that ``check`` writes when everything
    passes (no images), against the time of ``check`` itself.
+
+Printed beside the ``check`` of the same run, as this shared machine's
+load moves every absolute figure.
 """
 
 from __future__ import annotations
@@ -163,7 +166,9 @@ def main() -> None:
         frames = perturbed_goldens(work / "golden")
         out = work / "out"
         suite = ["--scenes", str(ROOT / "scenes"), "--golden", str(work / "golden")]
-        assert quiet(["check", *suite, "--out", str(out)]) == 1
+        checked_failing = best_of(
+            args.repeat, lambda: quiet(["check", *suite, "--out", str(out)]) == 1
+        )
         keep_actual_depth(out)
         files = [read_results(out)]
         summary = files[0].document["summary"]["frames"]
@@ -178,7 +183,11 @@ def main() -> None:
             ),
         )  # fmt: skip
         print(f"1. default suite, all {frames} frames failing (every card has clusters and depth):")
-        print(f"   build in the check process   best {min(built):.3f} s  (goal <= 1 s)")
+        print(
+            f"   build in the check process   best {min(built):.3f} s  (goal <= 1 s); "
+            f"{min(built) / min(checked_failing):.2f}× the check that failed "
+            f"(best {min(checked_failing):.3f} s, its report included)"
+        )
         print(f"   `harness report`, fresh      best {min(fresh):.3f} s  (imports included)")
         print(f"   page {page.stat().st_size / 1e3:.0f} kB")
 

@@ -7,7 +7,6 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 from harness.errors import UsageError
@@ -125,62 +124,12 @@ def test_several_files_merge_and_a_frame_in_two_of_them_is_a_usage_error() -> No
     assert "a/f1 is in both shard1/results.json and shard3/results.json" in str(caught.value)
 
 
-def test_metrics_sit_beside_their_tolerances_and_the_broken_criterion_is_marked() -> None:
-    metrics = {
-        "differing_pixels": 12,
-        "differing_fraction": 0.003,
-        "coverage_mismatch": 2,
-        "max_color_error": 90,
-        "rms": 1.5,
-        "psnr": None,
-        "ssim": 0.99,
-        "max_depth_error": 5e-5,
-    }
-    report = view(results("out", document(scene("a", [frame("a", "f", "fail", metrics=metrics)]))))
-    rows = {row.name: row for row in report.cards[0].metrics}
-    assert rows["differing pixels"].failed and rows["differing pixels"].limit == "≤ 0"
-    assert not rows["max depth error"].failed and rows["max depth error"].limit == "≤ 0.0001"
-    assert rows["psnr"].value == "∞"
-    assert not any(row.failed for name, row in rows.items() if name not in {"differing pixels"})
-
-
-def test_a_differ_check_fails_without_any_metric_beyond_its_tolerance() -> None:
+def test_a_check_card_says_what_it_expected_and_its_rotation_gap() -> None:
     metrics = dict.fromkeys(("differing_pixels", "coverage_mismatch", "max_color_error"), 0)
     record = check("a", "f:q", "differ", "fail", metrics={**metrics, "max_depth_error": 0.0})
     card = view(results("out", document(scene("a", [], [record])))).cards[0]
-    assert card.expect == "differ" and card.rotation_gap == "0.5000°"
-    assert not any(row.failed for row in card.metrics)
-
-
-def test_the_accept_command_repeats_what_the_run_recorded() -> None:
-    failing = frame("a", "f1", "fail")
-    doc = document(
-        scene("a", [failing]),
-        program="python -m harness",
-        options={"scenes": "my scenes", "golden": "g", "backend": "egl"},
-    )
-    file = results("ci artifact/out", doc)
-    card = _with_actual(file, failing)
-    assert shlex.split(card.accept_command) == [
-        "python", "-m", "harness", "accept", "--from", "ci artifact/out",
-        "--scenes", "my scenes", "--golden", "g", "--backend", "egl", "a/f1",
-    ]  # fmt: skip
-    own = _with_actual(file, {**failing, "accept_command": "harness accept --from x a/f1"})
-    assert own.accept_command == "harness accept --from x a/f1"
-
-
-def _with_actual(file: ResultsFile, record: dict[str, Any]) -> Any:
-    """The card of ``record`` when its actual image exists (in a scratch folder)."""
-    import tempfile
-
-    from harness.report.files import write_rgb
-
-    with tempfile.TemporaryDirectory() as scratch:
-        actual = Path(scratch) / "f1.actual.png"
-        write_rgb(actual, np.zeros((4, 4, 3), dtype=np.uint8))
-        record = {**record, "evidence": {"golden": None, "actual": str(actual), "diff": None}}
-        doc = {**file.document, "scenes": [scene("a", [record])]}
-        return view(ResultsFile(path=file.path, document=doc)).cards[0]
+    assert (card.kind, card.expect, card.rotation_gap) == ("check", "differ", "0.5000°")
+    assert not card.accept_command  # a check is never accepted
 
 
 def test_passes_carry_no_images_and_no_command() -> None:

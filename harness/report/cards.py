@@ -9,72 +9,20 @@ and checks that did not pass carry images; a pass is a name and a status.
 
 from __future__ import annotations
 
-import math
-import shlex
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from harness.errors import UsageError
-from harness.report.files import read_depth, read_rgb
-from harness.report.pixels import Cluster, clusters, depth_difference_colours, differing_mask
+from harness.report.commands import accept_command, run_command_line
+from harness.report.metric_rows import MetricRow, metric_rows
+from harness.report.panes import Images, Link, Picture, images_for
 from harness.report.sources import ResultsFile
 
 ORDER = ("fail", "error", "missing", "measured", "pass")
 #: Statuses the keyboard moves between.
 PROBLEMS = frozenset({"fail", "error", "missing"})
-#: The largest cluster's crop is drawn at most this many pixels on its longer side.
-CROP_SIDE = 160
-CROP_MARGIN = 2
-#: Panes open at the zoom that draws the image about this many pixels wide.
-FIT_SIDE = 256
-
-Link = Callable[[Path], str]
-"""Turns an evidence file into the URL the page uses (relative path or ``data:`` URI)."""
-Picture = Callable[[str, Any], str]
-"""Saves a computed ``(H, W, 3) uint8`` picture under a name and returns its URL."""
-
-
-@dataclass(frozen=True, kw_only=True)
-class MetricRow:
-    name: str
-    value: str
-    limit: str = ""  # the tolerance it is judged by, "" when it only informs
-    failed: bool = False
-
-
-@dataclass(frozen=True, kw_only=True)
-class Crop:
-    """The largest cluster, drawn ``scale`` times larger: a window onto each image."""
-
-    top: int
-    left: int
-    height: int
-    width: int
-    scale: int
-
-
-@dataclass(frozen=True, kw_only=True)
-class Images:
-    """URLs of what a card shows; ``first``/``second`` label the expected and actual panes."""
-
-    expected: str = ""
-    actual: str = ""
-    diff: str = ""
-    depth: str = ""
-    depth_scale: str = ""
-    first: str = "expected"
-    second: str = "actual"
-    width: int = 0
-    height: int = 0
-    zoom: int = 1  # the zoom the panes open at
-    boxes: tuple[Cluster, ...] = ()
-    crop: Crop | None = None
-
-    @property
-    def both(self) -> bool:
-        return bool(self.expected and self.actual and self.width)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -182,23 +130,10 @@ def _source_view(file: ResultsFile) -> SourceView:
     provenance = document.get("provenance") or {}
     return SourceView(
         path=str(file.path),
-        command=_command_line(document),
+        command=run_command_line(document),
         exit_code=str(document.get("exit_code", "")),
         provenance=tuple((str(k), str(v)) for k, v in provenance.items()),
     )
-
-
-def _command_line(document: dict[str, Any]) -> str:
-    """``argv`` if the run recorded one, else the program and the command's name."""
-    argv = document.get("argv")
-    if isinstance(argv, list) and argv:
-        return shlex.join(str(a) for a in argv)
-    return f"{_program(document)} {document.get('command', '')}".strip()
-
-
-def _program(document: dict[str, Any]) -> str:
-    program = document.get("program")
-    return program if isinstance(program, str) and program else "harness"
 
 
 def _cards(file: ResultsFile, link: Link, picture: Picture) -> Iterable[Card]:
@@ -251,7 +186,7 @@ def _frame_card(
         ),
         file.locate(scene, evidence.get("actual_depth"), f"{frame}.actual.depth.exr"),
     )
-    images = _images(
+    images = images_for(
         link,
         picture,
         f"{scene}/{frame}",
@@ -261,8 +196,8 @@ def _frame_card(
     )
     accept = ""
     if status in {"fail", "missing"} and images.actual:
-        accept = _accept_command(file, record, f"{scene}/{frame}")
-    return replace(card, images=images, accept_command=accept, metrics=_metrics(record))
+        accept = accept_command(file, record, f"{scene}/{frame}")
+    return replace(card, images=images, accept_command=accept, metrics=metric_rows(record))
 
 
 def _check_card(
@@ -288,7 +223,7 @@ def _check_card(
     if status == "pass":
         return card
     evidence = record.get("evidence") or {}
-    images = _images(
+    images = images_for(
         link,
         picture,
         f"{scene}/{first}__vs__{second}",
@@ -297,130 +232,12 @@ def _check_card(
         record.get("tolerance") or {},
     )
     images = replace(images, first=first, second=second)
-    return replace(card, images=images, metrics=_metrics(record))
+    return replace(card, images=images, metrics=metric_rows(record))
 
 
 def _depth_name(golden: str | None) -> str | None:
     """``golden/s/f.png`` → ``golden/s/f.depth.exr``: where the golden store keeps depth."""
     return str(Path(golden).with_suffix(".depth.exr")) if golden else None
-
-
-def _images(
-    link: Link,
-    picture: Picture,
-    label: str,
-    paths: tuple[Path | None, ...],
-    depths: tuple[Path | None, Path | None],
-    tolerance: dict[str, Any],
-) -> Images:
-    expected_path, actual_path, diff_path = paths
-    links = Images(
-        expected=link(expected_path) if expected_path else "",
-        actual=link(actual_path) if actual_path else "",
-        diff=link(diff_path) if diff_path else "",
-    )
-    expected = read_rgb(expected_path) if expected_path else None
-    actual = read_rgb(actual_path) if actual_path else None
-    shown = actual if actual is not None else expected
-    if shown is None:
-        return links
-    height, width = shown.shape[:2]
-    zoom = max(1, min(16, FIT_SIDE // max(width, height)))
-    links = replace(links, width=width, height=height, zoom=zoom)
-    if expected is None or actual is None or expected.shape != actual.shape:
-        return links
-    depth_e = read_depth(depths[0]) if depths[0] else None
-    depth_a = read_depth(depths[1]) if depths[1] else None
-    pair = None
-    depth_url = depth_scale = ""
-    if depth_e is not None and depth_a is not None and depth_e.shape == depth_a.shape:
-        pair = (depth_e, depth_a)
-        allowed = float(tolerance.get("max_depth_error", 0.0))
-        colours, scale = depth_difference_colours(depth_e, depth_a, allowed)
-        depth_url = picture(f"{label}.depth-difference.png", colours)
-        depth_scale = f"{allowed:g} … {scale:.3g}"
-    found = clusters(
-        differing_mask(expected, actual, int(tolerance.get("color_threshold", 0)), pair)
-    )
-    return replace(
-        links,
-        depth=depth_url,
-        depth_scale=depth_scale,
-        boxes=tuple(found),
-        crop=_crop(found[0], width, height) if found else None,
-    )
-
-
-def _crop(cluster: Cluster, width: int, height: int) -> Crop:
-    top, left = max(cluster.top - CROP_MARGIN, 0), max(cluster.left - CROP_MARGIN, 0)
-    bottom = min(cluster.bottom + CROP_MARGIN, height)
-    right = min(cluster.right + CROP_MARGIN, width)
-    side = max(bottom - top, right - left)
-    return Crop(
-        top=top,
-        left=left,
-        height=bottom - top,
-        width=right - left,
-        scale=max(1, min(16, CROP_SIDE // side)),
-    )
-
-
-def _metrics(record: dict[str, Any]) -> tuple[MetricRow, ...]:
-    """Metrics beside the tolerance that judges them; ``failed`` marks the criterion broken."""
-    metrics, tolerance = record.get("metrics"), record.get("tolerance") or {}
-    if not metrics:
-        return ()
-    rows: list[MetricRow] = []
-    pixels, allowed = metrics.get("differing_pixels"), tolerance.get("max_differing_pixels")
-    judged = record.get("status") in {"fail", "pass"} and record.get("expect") != "differ"
-    if pixels is not None:
-        rows.append(
-            MetricRow(
-                name="differing pixels",
-                value=f"{pixels} ({metrics.get('differing_fraction', 0):.3%})",
-                limit="" if allowed is None else f"≤ {allowed}",
-                failed=judged and allowed is not None and pixels > allowed,
-            )
-        )
-    depth, depth_allowed = metrics.get("max_depth_error"), tolerance.get("max_depth_error")
-    if depth is not None:
-        rows.append(
-            MetricRow(
-                name="max depth error",
-                value=f"{depth:.3g}",
-                limit="" if depth_allowed is None else f"≤ {depth_allowed:g}",
-                failed=judged and depth_allowed is not None and depth > depth_allowed,
-            )
-        )
-    threshold = tolerance.get("color_threshold")
-    informative = [
-        ("coverage mismatch", metrics.get("coverage_mismatch"), "{}"),
-        ("max colour error", metrics.get("max_color_error"), "{}"),
-        ("rms", metrics.get("rms"), "{:.3f}"),
-        ("psnr", metrics.get("psnr"), "{:.1f}"),
-        ("ssim", metrics.get("ssim"), "{:.5f}"),
-    ]
-    for name, value, style in informative:
-        if name == "psnr" and value is None:
-            rows.append(MetricRow(name=name, value="∞"))
-        elif value is not None and not (isinstance(value, float) and math.isnan(value)):
-            limit = f"a pixel differs above {threshold}" if name == "max colour error" else ""
-            rows.append(MetricRow(name=name, value=style.format(value), limit=limit))
-    return tuple(rows)
-
-
-def _accept_command(file: ResultsFile, record: dict[str, Any], target: str) -> str:
-    """The record's own ``accept_command``, else one built from what the run recorded."""
-    recorded = record.get("accept_command")
-    if isinstance(recorded, str) and recorded:
-        return recorded
-    document = file.document
-    words = [*shlex.split(_program(document)), "accept", "--from", str(file.folder)]
-    options = document.get("options") or {}
-    for option in ("scenes", "golden", "backend"):
-        if options.get(option):
-            words += [f"--{option}", str(options[option])]
-    return shlex.join([*words, target])
 
 
 def _id(*parts: str) -> str:
