@@ -166,9 +166,11 @@ def main() -> None:
         frames = perturbed_goldens(work / "golden")
         out = work / "out"
         suite = ["--scenes", str(ROOT / "scenes"), "--golden", str(work / "golden")]
-        checked_failing = best_of(
-            args.repeat, lambda: quiet(["check", *suite, "--out", str(out)]) == 1
-        )
+
+        def failing_check() -> None:
+            assert quiet(["check", *suite, "--out", str(out)]) == 1
+
+        checked_failing = best_of(args.repeat, failing_check)
         keep_actual_depth(out)
         files = [read_results(out)]
         summary = files[0].document["summary"]["frames"]
