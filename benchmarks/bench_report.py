@@ -5,11 +5,9 @@
 1. Every frame of the default suite failing: the goldens are copied and each
    frame's golden is perturbed (a 6×6 block of colour inverted at the image
    centre, and its depth moved by 0.01 there), then ``harness check`` runs
-   against them.  The actual depth each failing frame leaves is the
-   unperturbed golden depth (the suite passes on the real goldens, so that
-   is what the renderer drew); it is copied in where ``check`` does not yet
-   keep it.  Prints the time to build the report, best of R, in the process
-   that ran ``check`` and as a fresh ``harness report`` process.
+   against them (it keeps each failing frame's actual depth).  Prints the
+   time to build the report, best of R, in the process that ran ``check``
+   and as a fresh ``harness report`` process.
    Goal: ≤ 1 s.
 2. A synthetic results file of 5,000 frames, 500 of them failing with the
    real evidence of part 1, 4,500 passing: prints its build time and the
@@ -53,7 +51,8 @@ def write_depth(path: Path, depth: np.ndarray[Any, np.dtype[np.float32]]) -> Non
     output = oiio.ImageOutput.create(str(path))
     spec = oiio.ImageSpec(width, height, 1, oiio.FLOAT)
     spec.channelnames = ("Z",)
-    assert output is not None and output.open(str(path), spec)
+    assert output is not None
+    assert output.open(str(path), spec)
     assert output.write_image(np.ascontiguousarray(depth[..., None]))
     output.close()
 
@@ -66,7 +65,8 @@ def perturbed_goldens(target: Path) -> int:
         color = read_rgb(png)
         depth_path = png.with_suffix(".depth.exr")
         depth = read_depth(depth_path)
-        assert color is not None and depth is not None
+        assert color is not None
+        assert depth is not None
         cy, cx = color.shape[0] // 2, color.shape[1] // 2
         block = (slice(cy - 3, cy + 3), slice(cx - 3, cx + 3))
         color[block] = 255 - color[block]
@@ -80,14 +80,6 @@ def perturbed_goldens(target: Path) -> int:
 def quiet(argv: list[str]) -> int:
     with contextlib.redirect_stdout(io.StringIO()):
         return harness(argv)
-
-
-def keep_actual_depth(out: Path) -> None:
-    for actual in out.glob("*/*.actual.png"):
-        scene, frame = actual.parent.name, actual.name.removesuffix(".actual.png")
-        kept = actual.with_name(f"{frame}.actual.depth.exr")
-        if not kept.exists():
-            shutil.copy(ROOT / "golden" / scene / f"{frame}.depth.exr", kept)
 
 
 def best_of(repeat: int, work: Any) -> list[float]:
@@ -171,7 +163,6 @@ def main() -> None:
             assert quiet(["check", *suite, "--out", str(out)]) == 1
 
         checked_failing = best_of(args.repeat, failing_check)
-        keep_actual_depth(out)
         files = [read_results(out)]
         summary = files[0].document["summary"]["frames"]
         assert summary["fail"] == frames, summary

@@ -18,12 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-import OpenImageIO as oiio
-
 from harness.cli import main as harness
-from harness.loader import load_scene
-from harness.render import renderer
 from harness.report import build_report, read_results
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,29 +40,7 @@ def failing_run() -> Path:
             ["check", "--scenes", str(scenes), "--golden", str(golden), "--out", str(out)]
         )
     assert status == 1, "the moved pivot must make spin fail"
-    keep_actual_depth(scenes / "spin.py", out)
     return out
-
-
-def keep_actual_depth(script: Path, out: Path) -> None:
-    """The actual depth beside each failing frame's PNGs, where ``check`` did not keep it."""
-    scene = load_scene(script)
-    width, height = scene.size
-    for frame in scene.frames:
-        path = out / scene.name / f"{frame.name}.actual.depth.exr"
-        if path.exists() or not path.with_name(f"{frame.name}.diff.png").exists():
-            continue
-        depth = (
-            renderer(width, height, "osmesa")
-            .render(frame.poses()[frame.representations[0]], frame.pivot)
-            .depth
-        )
-        output = oiio.ImageOutput.create(str(path))
-        assert output is not None and output.open(
-            str(path), oiio.ImageSpec(width, height, 1, oiio.FLOAT)
-        )
-        output.write_image(np.ascontiguousarray(depth[..., None]))
-        output.close()
 
 
 def screenshot(page: Path, target: Path) -> None:

@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from harness.cli import COMMANDS, main
+from harness.cli import main
 from harness.report import build_report, read_results
 from harness.report.cards import ORDER
+from harness.report.files import read_rgb
 from tests.report_project import HOSTILE, HOSTILE_FILE, failing_run
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -130,7 +131,9 @@ def test_swipe_and_onion_sliders_change_what_is_shown(visit: Visit, kind: str) -
     for value in ("0", "50", "100"):
         slider.fill(value)
         seen.append(visit.pixels(canvas))
-    assert (seen[0] != seen[1]).any() and (seen[1] != seen[2]).any() and (seen[0] != seen[2]).any()
+    assert (seen[0] != seen[1]).any()
+    assert (seen[1] != seen[2]).any()
+    assert (seen[0] != seen[2]).any()
 
 
 def test_zoom_scales_every_pane_in_step(visit: Visit) -> None:
@@ -181,7 +184,8 @@ def test_filters_by_scene_status_and_name(visit: Visit) -> None:
     page.select_option("#filter-scene", "tiny")
     tiny = shown()
     assert tiny[:3] == ["tiny/a040", "tiny/a090", "tiny/a000"]
-    assert len(tiny) == 3 + 9 and all(name.startswith("tiny/") for name in tiny)  # 9 checks
+    assert len(tiny) == 3 + 9
+    assert all(name.startswith("tiny/") for name in tiny)
     page.locator("#filters input[value=pass]").uncheck()
     assert shown() == ["tiny/a040", "tiny/a090"]
     page.fill("#filter-text", "A09")
@@ -191,29 +195,49 @@ def test_filters_by_scene_status_and_name(visit: Visit) -> None:
     assert visit.current() == "tiny/a090"  # the keys visit only what is shown
 
 
-def test_the_copied_accept_command_is_exactly_the_command(visit: Visit, report: Path) -> None:
-    card = visit.card("tiny/a040")
-    card.locator("button.copy").click()
-    expected = shlex.join(["harness", "accept", "--from", str(report.parent), "tiny/a040"])
+def copy_accept_command(visit: Visit, name: str) -> str:
+    """Click the card's copy button; what the clipboard then holds."""
+    visit.card(name).locator("button.copy").click()
     visit.page.wait_for_function(
-        "() => document.querySelector('button.copy').textContent === 'copied'"
+        "name => document.querySelector(`.card[data-name='${name}'] button.copy`)"
+        ".textContent === 'copied'",
+        arg=name,
     )
-    copied = visit.page.evaluate("navigator.clipboard.readText()")
-    assert copied == expected == card.locator(".accept-command").inner_text()
+    copied: str = visit.page.evaluate("navigator.clipboard.readText()")
+    return copied
 
 
-@pytest.mark.skipif(
-    "accept" not in COMMANDS,
-    reason="`harness accept` is built separately (issue #6, part 3); "
-    "this test runs the copied command once it exists",
-)
-def test_the_copied_accept_command_runs(visit: Visit) -> None:  # pragma: no cover - see reason
-    card = visit.card("tiny/a040")
-    card.locator("button.copy").click()
-    copied = visit.page.evaluate("navigator.clipboard.readText()")
-    words = shlex.split(copied)
+def test_the_copied_accept_command_is_exactly_the_command(visit: Visit, report: Path) -> None:
+    copied = copy_accept_command(visit, "tiny/a040")
+    out = report.parent
+    assert shlex.split(copied) == [
+        *("harness", "accept", "--from", str(out), "tiny/a040"),
+        *("--golden", str(out.parent / "golden")),
+    ]
+    assert copied == visit.card("tiny/a040").locator(".accept-command").inner_text()
+
+
+def test_the_copied_accept_command_works(
+    browser: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    project = failing_run(tmp_path)  # its own project: accepting changes its goldens
+    visit = Visit(browser, build_report([read_results(project.out)], project.out))
+    try:
+        words = shlex.split(copy_accept_command(visit, "tiny/a040"))
+    finally:
+        visit.context.close()
     assert words[:2] == ["harness", "accept"]
-    assert main(words[1:]) == 0
+    capsys.readouterr()
+    assert main(words[1:]) == 0, capsys.readouterr()
+    promoted = read_rgb(project.golden / "tiny" / "a040.png")
+    kept = read_rgb(project.out / "tiny" / "a040.actual.png")
+    assert promoted is not None
+    assert kept is not None
+    assert (promoted == kept).all()
+    assert main(["check", "tiny", *project.args("--out", str(tmp_path / "again"))]) == 1
+    results = read_results(tmp_path / "again").document
+    statuses = {f["frame"]: f["status"] for s in results["scenes"] for f in s["frames"]}
+    assert statuses == {"a000": "pass", "a040": "pass", "a090": "fail"}  # only a040 accepted
 
 
 def test_metacharacters_show_literally_and_inject_nothing(visit: Visit) -> None:

@@ -1,4 +1,4 @@
-"""The report's view model: order, merging, the accept command, metrics beside tolerances."""
+"""The report's view model: order, merging, and what a real failure's card carries."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 
 from harness.errors import UsageError
 from harness.report.cards import ORDER, Report, build_view
+from harness.report.explanations import InputChange
 from harness.report.sources import ResultsFile, read_results
 from tests.report_project import failing_run
 
@@ -135,7 +136,9 @@ def test_a_check_card_says_what_it_expected_and_its_rotation_gap() -> None:
 def test_passes_carry_no_images_and_no_command() -> None:
     record = frame("a", "f1", "pass", evidence={"golden": "g.png", "actual": "a.png", "diff": None})
     card = view(results("out", document(scene("a", [record])))).cards[0]
-    assert card.images.width == 0 and not card.images.actual and not card.accept_command
+    assert card.images.width == 0
+    assert not card.images.actual
+    assert not card.accept_command
 
 
 def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> None:
@@ -148,20 +151,33 @@ def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> 
     )
     images = card.images
     assert (images.width, images.height, images.zoom) == (64, 64, 4)
-    assert images.expected == "a040.expected.png" and images.actual == "a040.actual.png"
+    assert images.expected == "a040.expected.png"
+    assert images.actual == "a040.actual.png"
     assert images.diff == "a040.diff.png"
     assert images.depth == "tiny/a040.depth-difference.png"
     # from the tolerance to the largest difference, which check measured too
     assert images.depth_scale == f"0.0001 … {record['metrics']['max_depth_error']:.3g}"
-    assert images.boxes and images.crop is not None
+    assert images.boxes
+    assert images.crop is not None
     largest = images.boxes[0]
     assert largest.pixels == max(b.pixels for b in images.boxes)
-    assert images.crop.top <= largest.top and images.crop.left <= largest.left
-    assert card.accept_command == shlex.join(
-        ["harness", "accept", "--from", str(project.out), "tiny/a040"]
+    assert images.crop.top <= largest.top
+    assert images.crop.left <= largest.left
+    assert shlex.split(card.accept_command) == [
+        *("harness", "accept", "--from", str(project.out), "tiny/a040"),
+        *("--golden", str(project.golden)),
+    ]
+    assert card.explanation is not None
+    assert card.explanation.text.startswith("inputs changed: axis_angle.angle_deg 40 → 41")
+    assert card.explanation.inputs == (
+        InputChange(path="axis_angle.angle_deg", recorded="40", current="41"),
     )
+    moved = next(c for c in report.cards if c.name == "a090").explanation
+    assert moved is not None
+    assert [(i.path, i.recorded, i.current) for i in moved.inputs] == [("pivot.z", "0.1", "0.16")]
     check_card = next(c for c in report.cards if c.kind == "check" and c.status == "fail")
-    assert check_card.images.both and check_card.images.first == "a:quaternion"
+    assert check_card.images.both
+    assert check_card.images.first == "a:quaternion"
     assert not check_card.accept_command
 
 
@@ -172,5 +188,6 @@ def test_evidence_is_found_in_a_moved_artifact(tmp_path: Path) -> None:
     shutil.rmtree(project.out)
     shutil.rmtree(project.golden)  # the golden itself is gone too: its copy in the artifact is used
     card = next(c for c in view(read_results(moved)).cards if c.name == "a040")
-    assert card.images.both and card.images.boxes
+    assert card.images.both
+    assert card.images.boxes
     assert not card.images.depth  # the golden depth went with golden/: that view is left out

@@ -33,7 +33,8 @@ def test_check_writes_the_report_and_names_it_after_the_results(
     html = (project.out / "index.html").read_text()
     summary = json.loads((project.out / "results.json").read_text())["summary"]
     passed = summary["frames"]["pass"] + summary["checks"]["pass"]
-    assert f"{passed} passed</summary>" in html and passed == 2 + 6
+    assert f"{passed} passed</summary>" in html
+    assert passed == 2 + 6
     assert "<img" not in html  # passes cost no images
     assert not (project.out / "report-files").exists()
 
@@ -70,9 +71,11 @@ def test_the_same_frame_in_two_inputs_is_one_usage_line(
     status, out, err = run(
         capsys, "report", str(project.out), str(copy), "--out", str(tmp_path / "r")
     )
-    assert status == 2 and out == ""
+    assert status == 2
+    assert out == ""
     assert err.count("\n") == 1
-    assert err.startswith("harness report: tiny/a000 is in both ") and str(copy) in err
+    assert err.startswith("harness report: tiny/a000 is in both ")
+    assert str(copy) in err
     assert not (tmp_path / "r").exists()
 
 
@@ -94,9 +97,11 @@ def test_a_bad_input_is_one_line_naming_the_file(
     status, _, err = run(capsys, "report", str(path), "--out", str(tmp_path / "r"))
     assert status == 2
     assert err == f"harness report: {path}: {expected}" + err.split(expected, 1)[1]
-    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.count("\n") == 1
+    assert "Traceback" not in err
 
 
 def test_report_requires_an_out_folder(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     status, _, err = run(capsys, "report", str(tmp_path))
-    assert status == 2 and "--out" in err
+    assert status == 2
+    assert "--out" in err

@@ -16,7 +16,8 @@ def test_a_written_picture_reads_back_pixel_for_pixel(tmp_path: Path) -> None:
     path = tmp_path / "deep" / "picture.png"
     write_rgb(path, pixels)
     back = read_rgb(path)  # decoded by OpenImageIO, an independent reader
-    assert back is not None and back.dtype == np.uint8
+    assert back is not None
+    assert back.dtype == np.uint8
     np.testing.assert_array_equal(back, pixels)
     assert path.read_bytes() == png_bytes(pixels)
 

@@ -35,8 +35,10 @@ def test_the_broken_criterion_is_marked_beside_its_tolerance() -> None:
         "ssim",
     ]
     assert found["differing pixels"].value == "12 (0.300%)"
-    assert found["differing pixels"].limit == "≤ 0" and found["differing pixels"].failed
-    assert found["max depth error"].limit == "≤ 0.0001" and not found["max depth error"].failed
+    assert found["differing pixels"].limit == "≤ 0"
+    assert found["differing pixels"].failed
+    assert found["max depth error"].limit == "≤ 0.0001"
+    assert not found["max depth error"].failed
     assert found["max colour error"].limit == "a pixel differs above 8"
     assert found["psnr"].value == "∞"
     assert [name for name, row in found.items() if row.failed] == ["differing pixels"]

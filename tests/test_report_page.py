@@ -49,7 +49,8 @@ def test_cards_come_in_order_with_the_failures_first(run: Path) -> None:
     ]
     assert len(_passes(page)) == 10  # one frame of tiny, nine checks
     passes = next(a for t, a in page.tags if a.get("id") == "passes")
-    assert passes is not None and "open" not in passes  # collapsed
+    assert passes is not None
+    assert "open" not in passes
 
 
 def _passes(page: Page) -> list[str | None]:
@@ -60,10 +61,12 @@ def test_images_are_relative_lazy_links_to_files_that_exist(run: Path, tmp_path:
     out = tmp_path / "elsewhere"
     page_path = build_report([read_results(run)], out)
     images = [a for t, a in Page(page_path.read_text()).tags if t == "img"]
-    assert images and all(a.get("loading") == "lazy" for a in images)
+    assert images
+    assert all(a.get("loading") == "lazy" for a in images)
     for image in images:
         source = image["src"] or ""
-        assert not re.match(r"[a-z]+:", source) and not source.startswith("/")
+        assert not re.match(r"[a-z]+:", source)
+        assert not source.startswith("/")
         assert (out / unquote(source)).resolve().is_file()
     assert sorted(p.name for p in out.iterdir()) == [
         "index.html",
@@ -95,7 +98,8 @@ def test_a_self_contained_page_is_one_file(run: Path, tmp_path: Path) -> None:
     assert [p.name for p in out.iterdir()] == ["index.html"]
     page = Page(page_path.read_text())
     sources = [a.get("src") or "" for t, a in page.tags if t == "img"]
-    assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
+    assert sources
+    assert all(s.startswith("data:image/png;base64,") for s in sources)
     assert [a.get("src") for t, a in page.tags if t == "script"] == [None]
     assert not [a for t, a in page.tags if t == "link"]
     assert [t for t, _ in page.tags].count("style") == 1

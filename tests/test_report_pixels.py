@@ -87,8 +87,10 @@ def test_the_mask_counts_what_check_counted(tmp_path: Path) -> None:
             read_depth(project.golden / "tiny" / f"{name}.depth.exr"),
             read_depth(project.out / "tiny" / f"{name}.actual.depth.exr"),
         )
-        assert expected is not None and actual is not None
-        assert depths[0] is not None and depths[1] is not None
+        assert expected is not None
+        assert actual is not None
+        assert depths[0] is not None
+        assert depths[1] is not None
         mask = differing_mask(
             expected, actual, record["tolerance"]["color_threshold"], (depths[0], depths[1])
         )

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import UsageError
-from harness.report.commands import accept_command, run_command_line
+from harness.report.explanations import ExplanationView, explanation_view
 from harness.report.metric_rows import MetricRow, metric_rows
 from harness.report.panes import Images, Link, Picture, images_for
 from harness.report.sources import ResultsFile
@@ -39,7 +39,8 @@ class Card:
     rotation_gap: str = ""
     metrics: tuple[MetricRow, ...] = ()
     images: Images = field(default_factory=Images)
-    accept_command: str = ""
+    accept_command: str = ""  # as ``check`` recorded it; "" when there is none
+    explanation: ExplanationView | None = None
     source: str = ""
 
     @property
@@ -55,6 +56,7 @@ class SourceView:
     command: str
     exit_code: str
     provenance: tuple[tuple[str, str], ...]
+    notes: tuple[tuple[str, str], ...] = ()  # (scene, note)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,9 +132,14 @@ def _source_view(file: ResultsFile) -> SourceView:
     provenance = document.get("provenance") or {}
     return SourceView(
         path=str(file.path),
-        command=run_command_line(document),
+        command=str(document.get("command", "")),
         exit_code=str(document.get("exit_code", "")),
         provenance=tuple((str(k), str(v)) for k, v in provenance.items()),
+        notes=tuple(
+            (str(scene.get("scene", "")), str(note))
+            for scene in document["scenes"]
+            for note in scene.get("notes") or ()
+        ),
     )
 
 
@@ -194,10 +201,13 @@ def _frame_card(
         depths,
         record.get("tolerance") or {},
     )
-    accept = ""
-    if status in {"fail", "missing"} and images.actual:
-        accept = accept_command(file, record, f"{scene}/{frame}")
-    return replace(card, images=images, accept_command=accept, metrics=metric_rows(record))
+    return replace(
+        card,
+        images=images,
+        accept_command=str(record.get("accept_command") or ""),
+        metrics=metric_rows(record),
+        explanation=explanation_view(record.get("explanation")),
+    )
 
 
 def _check_card(
@@ -228,7 +238,10 @@ def _check_card(
         picture,
         f"{scene}/{first}__vs__{second}",
         tuple(file.locate(scene, evidence.get(k)) for k in ("golden", "actual", "diff")),
-        (None, None),
+        (
+            file.locate(scene, evidence.get("golden_depth")),
+            file.locate(scene, evidence.get("actual_depth")),
+        ),
         record.get("tolerance") or {},
     )
     images = replace(images, first=first, second=second)
