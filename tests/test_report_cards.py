@@ -7,11 +7,13 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from harness.errors import UsageError
 from harness.report.cards import ORDER, Report, build_view
 from harness.report.explanations import InputChange
+from harness.report.files import write_rgb
 from harness.report.sources import ResultsFile, read_results
 from tests.report_project import failing_run
 
@@ -191,3 +193,19 @@ def test_evidence_is_found_in_a_moved_artifact(tmp_path: Path) -> None:
     assert card.images.both
     assert card.images.boxes
     assert not card.images.depth  # the golden depth went with golden/: that view is left out
+
+
+def test_a_measured_check_shows_both_images_and_explains_nothing(tmp_path: Path) -> None:
+
+    paths = {}
+    for kind, value in (("golden", 0), ("actual", 200), ("diff", 90)):
+        paths[kind] = tmp_path / "a" / f"f.q__vs__f.m.{kind}.png"
+        write_rgb(paths[kind], np.full((4, 6, 3), value, dtype=np.uint8))
+    evidence = {kind: str(path) for kind, path in paths.items()}
+    record = check("a", "f:q", "measure", "measured", evidence=evidence)
+    card = view(ResultsFile(path=tmp_path / "results.json", document=document(
+        scene("a", [], [record])))).cards[0]  # fmt: skip
+    assert (card.images.width, card.images.height) == (6, 4)
+    assert card.images.both
+    assert card.images.boxes == ()  # measuring is not failing: nothing to explain
+    assert not card.images.depth

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.report.files import data_uri, png_bytes, read_depth, read_rgb, write_rgb
+from harness.report.files import data_uri, png_bytes, png_size, read_depth, read_rgb, write_rgb
 
 
 def test_a_written_picture_reads_back_pixel_for_pixel(tmp_path: Path) -> None:
@@ -39,3 +39,12 @@ def test_a_data_uri_carries_the_file_bytes(tmp_path: Path) -> None:
     kind, payload = data_uri(path).split(",", 1)
     assert kind == "data:image/png;base64"
     assert base64.b64decode(payload) == path.read_bytes()
+
+
+def test_the_size_of_a_png_comes_from_its_header(tmp_path: Path) -> None:
+    path = tmp_path / "wide.png"
+    write_rgb(path, np.zeros((3, 7, 3), dtype=np.uint8))
+    assert png_size(path) == (7, 3)
+    (tmp_path / "junk.png").write_bytes(b"\x89PNG but not really")
+    assert png_size(tmp_path / "junk.png") is None
+    assert png_size(tmp_path / "absent.png") is None

@@ -200,6 +200,7 @@ def _frame_card(
         (expected, actual, file.locate(scene, evidence.get("diff"))),
         depths,
         record.get("tolerance") or {},
+        explain=status == "fail",
     )
     return replace(
         card,
@@ -243,6 +244,7 @@ def _check_card(
             file.locate(scene, evidence.get("actual_depth")),
         ),
         record.get("tolerance") or {},
+        explain=status == "fail",
     )
     images = replace(images, first=first, second=second)
     return replace(card, images=images, metrics=metric_rows(record))

@@ -16,6 +16,8 @@ import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import NDArray
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
 
 def read_rgb(path: Path) -> NDArray[np.uint8] | None:
     """``(H, W, 3) uint8``, or ``None`` if the file is absent, unreadable or not RGB."""
@@ -27,6 +29,19 @@ def read_depth(path: Path) -> NDArray[np.float32] | None:
     """``(H, W) float32``, or ``None`` if the file is absent, unreadable or not one channel."""
     pixels = _read(path, oiio.FLOAT)
     return None if pixels is None or pixels.shape[-1] != 1 else pixels[..., 0].astype(np.float32)
+
+
+def png_size(path: Path) -> tuple[int, int] | None:
+    """``(width, height)`` from a PNG's header, without decoding it; ``None`` if not a PNG."""
+    try:
+        with path.open("rb") as file:
+            head = file.read(24)
+    except OSError:
+        return None
+    if len(head) < 24 or head[:8] != PNG_SIGNATURE or head[12:16] != b"IHDR":
+        return None
+    width, height = struct.unpack(">II", head[16:24])
+    return (width, height) if width and height else None
 
 
 def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
@@ -44,7 +59,7 @@ def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
     header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
     return b"".join(
         (
-            b"\x89PNG\r\n\x1a\n",
+            PNG_SIGNATURE,
             _chunk(b"IHDR", header),
             _chunk(b"IDAT", zlib.compress(rows.tobytes(), 1)),
             _chunk(b"IEND", b""),

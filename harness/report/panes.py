@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from harness.report.files import read_depth, read_rgb
+from harness.report.files import png_size, read_depth, read_rgb
 from harness.report.pixels import Cluster, clusters, depth_difference_colours, differing_mask
 
 #: The largest cluster's crop is drawn at most this many pixels on its longer side.
@@ -67,24 +67,28 @@ def images_for(
     paths: tuple[Path | None, ...],
     depths: tuple[Path | None, Path | None],
     tolerance: dict[str, Any],
+    *,
+    explain: bool,
 ) -> Images:
-    """Links to ``paths`` (expected, actual, diff) and, when both images read, the clusters
-    of differing pixels, the largest one's crop and, with both ``depths``, the depth
-    difference saved through ``picture`` as ``<label>.depth-difference.png``."""
+    """Links to ``paths`` (expected, actual, diff), sized from the PNG header; with
+    ``explain`` (a failure) and both images readable, also the clusters of differing
+    pixels, the largest one's crop and, with both ``depths``, the depth difference,
+    saved through ``picture`` as ``<label>.depth-difference.png``."""
     expected_path, actual_path, diff_path = paths
     links = Images(
         expected=link(expected_path) if expected_path else "",
         actual=link(actual_path) if actual_path else "",
         diff=link(diff_path) if diff_path else "",
     )
-    expected = read_rgb(expected_path) if expected_path else None
-    actual = read_rgb(actual_path) if actual_path else None
-    shown = actual if actual is not None else expected
-    if shown is None:
+    size = next((s for p in (actual_path, expected_path) if p and (s := png_size(p))), None)
+    if size is None:
         return links
-    height, width = shown.shape[:2]
+    width, height = size
     zoom = max(1, min(16, FIT_SIDE // max(width, height)))
     links = replace(links, width=width, height=height, zoom=zoom)
+    if not explain or expected_path is None or actual_path is None:
+        return links
+    expected, actual = read_rgb(expected_path), read_rgb(actual_path)
     if expected is None or actual is None or expected.shape != actual.shape:
         return links
     depth_e = read_depth(depths[0]) if depths[0] else None
