@@ -83,12 +83,15 @@ def quiet(argv: list[str]) -> int:
 
 
 def best_of(repeat: int, work: Any) -> list[float]:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return times
+    """Wall-clock seconds of each of ``repeat`` runs."""
+    return [timed(work)[0] for _ in range(repeat)]
+
+
+def timed(work: Any) -> tuple[float, float]:
+    """Wall-clock and CPU seconds of one run (CPU: this process, less moved by the load)."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    work()
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def synthetic(out: Path, target: Path, frames: int, failing: int) -> Path:
@@ -166,7 +169,8 @@ def main() -> None:
         files = [read_results(out)]
         summary = files[0].document["summary"]["frames"]
         assert summary["fail"] == frames, summary
-        built = best_of(args.repeat, lambda: build_report(files, out))
+        builds = [timed(lambda: build_report(files, out)) for _ in range(args.repeat)]
+        built, built_cpu = [w for w, _ in builds], [c for _, c in builds]
         page = out / "index.html"
         fresh = best_of(
             args.repeat,
@@ -177,7 +181,8 @@ def main() -> None:
         )  # fmt: skip
         print(f"1. default suite, all {frames} frames failing (every card has clusters and depth):")
         print(
-            f"   build in the check process   best {min(built):.3f} s  (goal <= 1 s); "
+            f"   build in the check process   best {min(built):.3f} s wall, "
+            f"{min(built_cpu):.3f} s CPU  (goal <= 1 s); "
             f"{min(built) / min(checked_failing):.2f}× the check that failed "
             f"(best {min(checked_failing):.3f} s, its report included)"
         )

@@ -96,3 +96,20 @@ def test_the_mask_counts_what_check_counted(tmp_path: Path) -> None:
         )
         assert int(mask.sum()) == record["metrics"]["differing_pixels"] > 0
         assert sum(c.pixels for c in clusters(mask)) == mask.sum()
+
+
+def test_depth_colours_land_where_the_geometry_is() -> None:
+    expected = np.zeros((5, 6), dtype=np.float32)
+    expected[1:3, 2:4] = 1.0
+    actual = expected.copy()
+    actual[2, 3] = 1.5  # farther
+    actual[4, 0] = 2.0  # covered in the actual only
+    picture, largest = depth_difference_colours(expected, actual, 1e-4)
+    assert largest == 0.5
+    colours = {tuple(int(v) for v in picture[y, x]) for y in range(5) for x in range(6)}
+    assert colours == {(0, 0, 0), (255, 255, 255), (255, 0, 0), (255, 0, 255)}
+    assert picture[2, 3].tolist() == [255, 0, 0]
+    assert picture[4, 0].tolist() == [255, 0, 255]
+    assert (picture[1:3, 2:4].reshape(-1, 3).tolist()) == [[255] * 3] * 3 + [[255, 0, 0]]
+    empty = np.zeros((2, 2), dtype=np.float32)
+    assert depth_difference_colours(empty, empty, 1e-4)[0].max() == 0

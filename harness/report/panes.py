@@ -80,16 +80,21 @@ def images_for(
         actual=link(actual_path) if actual_path else "",
         diff=link(diff_path) if diff_path else "",
     )
-    size = next((s for p in (actual_path, expected_path) if p and (s := png_size(p))), None)
+    if explain and expected_path is not None and actual_path is not None:
+        expected, actual = read_rgb(expected_path), read_rgb(actual_path)
+    else:
+        expected = actual = None
+    if expected is not None and actual is not None and expected.shape == actual.shape:
+        size: tuple[int, int] | None = (actual.shape[1], actual.shape[0])
+    else:
+        expected = actual = None
+        size = next((s for p in (actual_path, expected_path) if p and (s := png_size(p))), None)
     if size is None:
         return links
     width, height = size
     zoom = max(1, min(16, FIT_SIDE // max(width, height)))
     links = replace(links, width=width, height=height, zoom=zoom)
-    if not explain or expected_path is None or actual_path is None:
-        return links
-    expected, actual = read_rgb(expected_path), read_rgb(actual_path)
-    if expected is None or actual is None or expected.shape != actual.shape:
+    if expected is None or actual is None:
         return links
     depth_e = read_depth(depths[0]) if depths[0] else None
     depth_a = read_depth(depths[1]) if depths[1] else None

@@ -92,22 +92,29 @@ def depth_difference_colours(
     if expected.shape != actual.shape:
         raise ValueError(f"depth sizes differ: {expected.shape} against {actual.shape}")
     covered_e, covered_a = expected > 0, actual > 0
+    covered = covered_e | covered_a
+    picture = np.zeros((*expected.shape, 3), dtype=np.uint8)
+    rows, columns = np.flatnonzero(covered.any(axis=1)), np.flatnonzero(covered.any(axis=0))
+    if rows.size == 0:
+        return picture, 0.0
+    # only the box that holds geometry: the rest is black
+    box = np.s_[rows[0] : rows[-1] + 1, columns[0] : columns[-1] + 1]
+    covered_e, covered_a = covered_e[box], covered_a[box]
     both = covered_e & covered_a
-    delta = np.where(both, actual - expected, np.float32(0))
+    delta = np.where(both, actual[box] - expected[box], np.float32(0))
     size = np.abs(delta)
     largest = float(size.max(initial=0.0))
     floor = max(tolerance, 1e-12)
-    beyond = size > floor
     strength = np.zeros(delta.shape, dtype=np.float32)
     if largest > floor:
         ratio = np.log(np.maximum(size, floor) / floor) / np.float32(math.log(largest / floor))
-        strength = np.where(beyond, MIN_TINT + (1 - MIN_TINT) * ratio, 0)
+        strength = np.where(size > floor, MIN_TINT + (1 - MIN_TINT) * ratio, 0)
     fade = (255 * (1 - strength)).astype(np.uint8)
     farther = delta >= 0
-    picture = np.empty((*expected.shape, 3), dtype=np.uint8)
-    picture[..., 0] = np.where(farther, 255, fade)
-    picture[..., 1] = fade
-    picture[..., 2] = np.where(farther, fade, 255)
-    picture[~both] = 0
-    picture[covered_e != covered_a] = (255, 0, 255)
+    inside = picture[box]
+    inside[..., 0] = np.where(farther, 255, fade)
+    inside[..., 1] = fade
+    inside[..., 2] = np.where(farther, fade, 255)
+    inside[~both] = 0
+    inside[covered_e != covered_a] = (255, 0, 255)
     return picture, largest
