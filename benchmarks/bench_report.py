@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 import OpenImageIO as oiio
 
+import harness.report.page as report_page
 from harness.cli import main as harness
 from harness.report import build_report, read_results
 from harness.report.files import read_depth, read_rgb, write_rgb
@@ -206,7 +207,12 @@ def main() -> None:
         real = ["--scenes", str(ROOT / "scenes"), "--golden", str(ROOT / "golden")]
         checked = best_of(args.repeat, lambda: quiet(["check", *real, "--out", str(passing)]))
         passing_files = [read_results(passing)]
-        passes = best_of(args.repeat, lambda: build_report(passing_files, passing))
+
+        def cold_build() -> None:  # as a check process pays it: templates compiled afresh
+            report_page._environment.cache_clear()
+            build_report(passing_files, passing)
+
+        passes = best_of(args.repeat, cold_build)
         print("3. passing path: default suite, every frame passing:")
         print(
             f"   harness check (report included) best {min(checked):.3f} s; "

@@ -9,6 +9,7 @@ whole report.  Nothing on the page is fetched from anywhere else.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable
 from importlib import resources
@@ -65,7 +66,9 @@ def render_page(report: Report, *, self_contained: bool) -> str:
     return _environment().get_template("report.html.j2").render(report=report, inline=inline)
 
 
+@functools.cache
 def _environment() -> jinja2.Environment:
+    """One environment a process: compiling the templates is most of a small report's cost."""
     return jinja2.Environment(
         loader=jinja2.PackageLoader("harness.report", "templates"),
         autoescape=True,
