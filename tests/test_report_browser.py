@@ -96,6 +96,24 @@ def test_opens_over_file_with_no_console_errors_and_nothing_leaves_file(visit: V
     assert page.evaluate("Array.from(document.images).every(i => i.complete && i.naturalWidth)")
 
 
+def test_a_self_contained_page_asks_for_nothing_but_itself(
+    browser: Any, report: Path, tmp_path: Path
+) -> None:
+    single = build_report([read_results(report.parent)], tmp_path, self_contained=True)
+    visit = Visit(browser, single)
+    try:
+        visit.page.locator("#passes summary").click()
+        visit.page.evaluate("window.scrollTo(0, document.body.scrollHeight)")
+        visit.page.wait_for_load_state("load")
+        assert visit.errors == []
+        assert [u for u in visit.requests if not u.startswith("data:")] == [single.as_uri()]
+        assert visit.page.locator(".card.problem").count() == 5  # the script ran: filters work
+        visit.page.select_option("#filter-scene", "tiny")
+        assert visit.page.locator("main .card.problem:not([hidden])").count() == 2
+    finally:
+        visit.context.close()
+
+
 def test_failures_come_first(visit: Visit) -> None:
     statuses = visit.page.eval_on_selector_all(".card", "cards => cards.map(c => c.dataset.status)")
     assert statuses[0] == "fail"
@@ -141,6 +159,8 @@ def test_zoom_scales_every_pane_in_step(visit: Visit) -> None:
     canvases = card.locator(".canvas")
     before = visit.pixels(card.locator(".expected .scroll"))
     assert {canvases.nth(i).bounding_box()["width"] for i in range(canvases.count())} == {256}
+    pixelated = "img => getComputedStyle(img).imageRendering"
+    assert {i.evaluate(pixelated) for i in card.locator(".canvas img").all()} == {"pixelated"}
     card.locator(".zoom").fill("12")
     widths = {canvases.nth(i).bounding_box()["width"] for i in range(canvases.count())}
     assert widths == {64 * 12}
