@@ -1,25 +1,55 @@
-"""What ``harness check`` costs on top of rendering, and whether memory grows with frames.
+"""What ``harness check`` costs on top of rendering, at every size, and from a cold start.
 
-    .venv/bin/python benchmarks/bench_check.py [--repeat R]
+    .venv/bin/python benchmarks/bench_check.py [--pairs P] [--only SECTION ...]
 
-1. Runs ``check`` on the default suite (``scenes/`` against ``golden/``) and a
-   bare pyrender loop that builds the same poses and renders the same number
-   of images at the same size on the same stage, alternating, best of R;
-   prints the ratio, so that it measures what comparison, hashing and I/O
-   add.  Goal: ratio ≤ 1.25.  The ratio to the renders alone is printed too.
-2. Runs ``check`` on generated scenes of growing length and prints the peak
-   memory traced during each.  Goal: it does not grow with the frame count.
+Every figure is a ratio against a baseline measured in the same run,
+alternating the two (first one, then the other, then the other way round)
+and taking medians; min, median and max are printed.  Sections:
+
+``whole``  ``harness check`` as a process of its own against
+           ``benchmarks/bare_render.py`` as a process of its own: the same
+           renders at the same sizes by a script that never imports the
+           harness (it reads the poses from a file the benchmark writes, so
+           the harness's pose math counts as the harness's cost).  Before
+           timing, the bare script's pixels are shown to be the harness's.
+           On the default suite (goal ≤ 1.15), on a generated suite of
+           ``--renders`` renders at 256² (goal ≤ 1.10), and at each of
+           ``--sizes`` on generated scenes of ``--size-renders`` renders.
+           Generated scenes are written to a temporary folder and their
+           goldens made there by ``harness update``; like the default
+           suite, one image in twenty is fully compared (a ``measure``
+           check) and the rest agree bit for bit.
+``first``  Time to the first result: ``check`` of a one-frame scene (four
+           renders), whole process, against the bare script rendering the
+           same four images.  It bounds the time from process start to the
+           first judged frame from above.
+``list``   ``harness list`` of the default suite, whole process (goal < 0.4 s).
+``inproc`` In one process: ``run_check`` on the default suite against a loop
+           that builds the same poses and renders them on the harness's own
+           renderer.
+``memory`` Peak traced memory of ``check`` against the number of frames
+           (goal: it does not grow with it).
+
+The table at the end is the README's.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import os
+import resource
+import statistics
+import subprocess
+import sys
 import tempfile
 import time
 import tracemalloc
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from harness.evidence import EvidenceFolder
 from harness.frames import Pose
@@ -32,12 +62,203 @@ from harness.scene import Scene
 from harness.types import FloatArray
 
 ROOT = Path(__file__).resolve().parent.parent
+BARE_SCRIPT = ROOT / "benchmarks" / "bare_render.py"
+SECTIONS = ("whole", "first", "list", "inproc", "memory")
+ENVIRONMENT = {**os.environ, "PYTHONPATH": str(ROOT), "PYOPENGL_PLATFORM": "osmesa"}
 
 
 @dataclass(frozen=True)
 class Timing:
     wall: float
-    cpu: float  # all of this process's threads, llvmpipe's included
+    cpu: float  # all of the process's threads, llvmpipe's included
+
+
+@dataclass
+class Spread:
+    """Timings of one command, repeated."""
+
+    timings: list[Timing] = field(default_factory=list)
+
+    def walls(self) -> list[float]:
+        return [t.wall for t in self.timings]
+
+    def cpus(self) -> list[float]:
+        return [t.cpu for t in self.timings]
+
+
+def spread(values: Sequence[float], digits: int = 2) -> str:
+    """``median (min–max)``."""
+    median = statistics.median(values)
+    return f"{median:.{digits}f} ({min(values):.{digits}f}–{max(values):.{digits}f})"
+
+
+# ---------------------------------------------------------------- processes
+
+
+def run_process(argv: list[str]) -> Timing:
+    """Run ``argv`` to completion; its wall time and the CPU time of it and its threads."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(argv, cwd=ROOT, env=ENVIRONMENT, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)}: exit {done.returncode}\n{done.stdout}{done.stderr}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return Timing(wall, cpu)
+
+
+def harness_argv(command: str, *args: str) -> list[str]:
+    return [sys.executable, "-m", "harness", command, *args]
+
+
+@dataclass(frozen=True)
+class Workload:
+    """A suite to check, and the file of poses the bare script renders for the same images."""
+
+    label: str
+    scenes: Path
+    golden: Path
+    out: Path
+    poses: Path
+    renders: int
+
+    def check_argv(self) -> list[str]:
+        return harness_argv(
+            "check",
+            "--scenes",
+            str(self.scenes),
+            "--golden",
+            str(self.golden),
+            "--out",
+            str(self.out),
+        )
+
+    def bare_argv(self, *extra: str) -> list[str]:
+        return [sys.executable, str(BARE_SCRIPT), str(self.poses), *extra]
+
+
+def workload(label: str, scenes: Path, golden: Path, work: Path) -> Workload:
+    """Write the poses of every image ``check`` renders, in its order, for the bare script."""
+    suite = load_suite(scenes)
+    assert not suite.failures, suite.failures
+    poses, pivots, sizes = [], [], []
+    for loaded in suite.scenes:
+        for frame in loaded.scene.frames:
+            for pose in frame.transforms().values():
+                poses.append(pose)
+                pivots.append(frame.pivot)
+                sizes.append(loaded.scene.size)
+    path = work / f"{label}.poses.npz"
+    np.savez(path, poses=np.array(poses), pivots=np.array(pivots, float), sizes=np.array(sizes))
+    return Workload(label, scenes, golden, work / f"{label}.out", path, len(poses))
+
+
+def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
+    """The bare script's first ``limit`` images are bit for bit the harness renderer's."""
+    data = np.load(load.poses)
+    first = work / f"{load.label}.first.npz"
+    np.savez(first, **{name: data[name][:limit] for name in ("poses", "pivots", "sizes")})
+    digest = hashlib.sha256()
+    for pose, pivot, (width, height) in zip(
+        data["poses"][:limit], data["pivots"][:limit], data["sizes"][:limit], strict=True
+    ):
+        size = (int(width), int(height))
+        image = shared_renderer("osmesa").render(pose, (pivot[0], pivot[1], pivot[2]), size)
+        digest.update(np.ascontiguousarray(image.color).data)
+        digest.update(np.ascontiguousarray(image.depth).data)
+    bare = subprocess.run(
+        [sys.executable, str(BARE_SCRIPT), str(first), "--digest"],
+        env=ENVIRONMENT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    if bare != digest.hexdigest():
+        raise SystemExit(f"{load.label}: bare_render.py renders other pixels than the harness")
+
+
+@dataclass(frozen=True)
+class Paired:
+    """``check`` and the bare script, timed in alternating pairs."""
+
+    label: str
+    renders: int
+    check: Spread
+    bare: Spread
+
+    def ratios(self) -> list[float]:
+        return [c / b for c, b in zip(self.check.walls(), self.bare.walls(), strict=True)]
+
+    def ratio(self) -> float:
+        """Ratio of the median wall times."""
+        return statistics.median(self.check.walls()) / statistics.median(self.bare.walls())
+
+    def cpu_ratio(self) -> float:
+        """Ratio of the median CPU times: steadier than wall time on a shared machine."""
+        return statistics.median(self.check.cpus()) / statistics.median(self.bare.cpus())
+
+
+def paired(load: Workload, pairs: int) -> Paired:
+    check, bare = Spread(), Spread()
+    run_process(load.check_argv())  # warm: page cache, compiled scene scripts
+    run_process(load.bare_argv())
+    for i in range(pairs):
+        order = [(check, load.check_argv()), (bare, load.bare_argv())]
+        for into, argv in order if i % 2 == 0 else order[::-1]:
+            into.timings.append(run_process(argv))
+    return Paired(load.label, load.renders, check, bare)
+
+
+def print_paired(result: Paired, goal: str) -> None:
+    print(
+        f"  {result.label}: {result.renders} renders; check {spread(result.check.walls())} s, "
+        f"bare {spread(result.bare.walls())} s (wall, median (min–max))"
+    )
+    print(
+        f"    ratio check/bare: {result.ratio():.3f} (medians; per pair "
+        f"{spread(result.ratios(), 3)}); cpu {result.cpu_ratio():.3f}; goal {goal}"
+    )
+
+
+# ---------------------------------------------------------------- generated scenes
+
+SCENE_SCRIPT = '''\
+"""Generated by benchmarks/bench_check.py."""
+
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene, every_representation_agrees, measure
+
+FRAMES = [
+    Pose(name=f"f{{i:04d}}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=360 * i / {frames}),
+         pivot=(0.2, 0.0, 0.1))
+    for i in range({frames})
+]
+SCENE = Scene(
+    name="{name}",
+    size=({size}, {size}),
+    frames=FRAMES,
+    checks=[
+        *every_representation_agrees(FRAMES),
+        *(measure(f"f{{i - 1:04d}}", f"f{{i:04d}}") for i in range(5, {frames}, 5)),
+    ],
+)
+'''
+
+
+def generated_workload(label: str, size: int, renders: int, work: Path) -> Workload:
+    """A scene of ``renders`` / 4 Pose frames at ``size``², goldens made by ``harness update``."""
+    scenes, golden = work / f"{label}.scenes", work / f"{label}.golden"
+    scenes.mkdir()
+    frames = max(1, renders // 4)  # a Pose renders four representations
+    script = SCENE_SCRIPT.format(name=label, size=size, frames=frames)
+    (scenes / f"{label}.py").write_text(script)
+    run_process(harness_argv("update", "--scenes", str(scenes), "--golden", str(golden)))
+    return workload(label, scenes, golden, work)
+
+
+# ---------------------------------------------------------------- in process
 
 
 def timed(work: Callable[[], object]) -> Timing:
@@ -82,6 +303,30 @@ def full_check(suite: Suite, out: Path) -> Timing:
     return timing
 
 
+def in_process(repeat: int, work: Path) -> tuple[float, float, int]:
+    """Prints the in-process figures; returns the median ratios to poses + renders and to
+    renders alone, and the number of images."""
+    suite = load_suite(ROOT / "scenes")
+    bare_loop(suite)  # warm up: contexts, shaders, imports
+    full_check(suite, work / "warm")
+    posing, rendering, checked = [], [], []
+    images = 0
+    for i in range(repeat):
+        pose_time, render_time, images = bare_loop(suite)
+        posing.append(pose_time.wall)
+        rendering.append(render_time.wall)
+        checked.append(full_check(suite, work / f"inproc{i}").wall)
+    with_poses = [c / (p + r) for c, p, r in zip(checked, posing, rendering, strict=True)]
+    renders_alone = [c / r for c, r in zip(checked, rendering, strict=True)]
+    print(f"in process, default suite: {images} images, {repeat} rounds (wall s)")
+    print(f"  poses (four paths)   {spread(posing)}")
+    print(f"  bare render loop     {spread(rendering)}")
+    print(f"  run_check            {spread(checked)}")
+    print(f"  ratio check/(poses + renders) {spread(with_poses, 3)}")
+    print(f"  ratio check/renders alone     {spread(renders_alone, 3)}")
+    return statistics.median(with_poses), statistics.median(renders_alone), images
+
+
 def generated(frames: int) -> Suite:
     scene = Scene(
         name="long_spin",
@@ -112,43 +357,103 @@ def peak_memory(frames: int, work: Path) -> tuple[float, float]:
     return peak / 2**20, elapsed
 
 
+# ---------------------------------------------------------------- main
+
+
+def row(name: str, renders: object, check: str, bare: str, ratio: str, cpu: str, goal: str) -> str:
+    return f"| {name} | {renders} | {check} | {bare} | {ratio} | {cpu} | {goal} |"
+
+
+def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
+    print("whole process, check against bare_render.py, alternating pairs:")
+    default = workload("default", ROOT / "scenes", ROOT / "golden", work)
+    confirm_same_pixels(default, work, limit=default.renders)
+    loads = [
+        ("default suite, 256²", default, "≤ 1.15"),
+        ("generated, 256²", generated_workload("long", 256, args.renders, work), "≤ 1.10"),
+    ]
+    for size in (int(s) for s in args.sizes.split(",") if s):
+        load = generated_workload(f"size{size}", size, args.size_renders, work)
+        loads.append((f"generated, {size}²", load, "-"))
+    table = []
+    for name, load, goal in loads:
+        if load is not default:
+            confirm_same_pixels(load, work)
+        result = paired(load, args.pairs)
+        print_paired(result, goal)
+        per_pair = f"{min(result.ratios()):.3f}–{max(result.ratios()):.3f}"
+        table.append(
+            row(
+                f"whole process: {name}",
+                result.renders,
+                spread(result.check.walls()),
+                spread(result.bare.walls()),
+                f"**{result.ratio():.3f}** ({per_pair})",
+                f"{result.cpu_ratio():.3f}",
+                goal,
+            )
+        )
+    return table
+
+
+def first_result(args: argparse.Namespace, work: Path) -> list[str]:
+    print("time to the first result (one frame, whole process):")
+    result = paired(generated_workload("first", 256, 4, work), args.pairs)
+    print_paired(result, "-")
+    extra = statistics.median(result.check.walls()) - statistics.median(result.bare.walls())
+    print(f"    check of one frame takes {extra * 1e3:.0f} ms more than the bare script")
+    return [
+        row(
+            "time to the first result: check of one frame",
+            result.renders,
+            spread(result.check.walls()),
+            spread(result.bare.walls()),
+            f"{result.ratio():.3f} ({extra * 1e3:+.0f} ms)",
+            f"{result.cpu_ratio():.3f}",
+            "-",
+        )
+    ]
+
+
+def listing(args: argparse.Namespace) -> list[str]:
+    runs = [run_process(harness_argv("list")).wall for _ in range(args.pairs + 1)][1:]
+    python = [run_process([sys.executable, "-c", "pass"]).wall for _ in range(args.pairs)]
+    print(f"harness list: {spread(runs)} s (python -c pass: {spread(python)} s); goal < 0.4 s")
+    name = f"`harness list` (`python -c pass`: {statistics.median(python):.2f} s)"
+    return [row(name, "-", spread(runs), "-", "-", "-", "< 0.4 s")]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--pairs", type=int, default=5, help="alternating pairs per figure")
+    parser.add_argument("--renders", type=int, default=1000, help="renders of the long suite")
+    parser.add_argument("--sizes", default="256,512,1024", help="square sizes to compare")
+    parser.add_argument("--size-renders", type=int, default=200, help="renders per size")
+    parser.add_argument("--only", nargs="+", choices=SECTIONS, default=SECTIONS)
     args = parser.parse_args()
-    suite = load_suite(ROOT / "scenes")
+    table: list[str] = []
     with tempfile.TemporaryDirectory() as scratch:
         work = Path(scratch)
-        bare_loop(suite)  # warm up: contexts, shaders, imports
-        full_check(suite, work / "warm")
-        posing, rendering, checked = [], [], []
-        for i in range(args.repeat):
-            pose_time, render_time, images = bare_loop(suite)
-            posing.append(pose_time)
-            rendering.append(render_time)
-            checked.append(full_check(suite, work / f"out{i}"))
-        frames = sum(len(s.scene.frames) for s in suite.scenes)
-        print(
-            f"default suite: {frames} frames, {images} images of 256x256 (OSMesa), "
-            f"best of {args.repeat}"
-        )
-        best = {
-            clock: [min(getattr(t, clock) for t in ts) for ts in (posing, rendering, checked)]
-            for clock in ("wall", "cpu")
-        }
-        print(f"{'':22}{'wall s':>8}{'cpu s':>8}")
-        for row, name in enumerate(("poses (4 paths)", "bare render loop", "harness check")):
-            print(f"  {name:<20}{best['wall'][row]:8.2f}{best['cpu'][row]:8.2f}")
-        print(f"  bare, per image     {best['wall'][1] / images * 1e3:8.2f} ms")
-        for clock, (pose, render, check) in best.items():
-            print(
-                f"  {clock:<4} ratio check/(poses + bare renders) {check / (pose + render):6.3f}"
-                f" (goal <= 1.25); check/bare renders alone {check / render:6.3f}"
-            )
-        print("peak traced memory of check against frame count:")
-        for count in (25, 100, 400):
-            peak, elapsed = peak_memory(count, work)
-            print(f"  {count:4d} frames  peak {peak:6.1f} MiB  ({elapsed:5.1f} s)")
+        if "whole" in args.only:
+            table += whole_process(args, work)
+        if "first" in args.only:
+            table += first_result(args, work)
+        if "list" in args.only:
+            table += listing(args)
+        if "inproc" in args.only:
+            with_poses, alone, images = in_process(max(args.pairs, 3), work)
+            ratio = f"{with_poses:.3f} (renders alone {alone:.3f})"
+            name = "in process: run_check / (poses + renders)"
+            table.append(row(name, images, "-", "-", ratio, "-", "-"))
+        if "memory" in args.only:
+            print("peak traced memory of check against frame count:")
+            for count in (25, 100, 400):
+                peak, elapsed = peak_memory(count, work)
+                print(f"  {count:4d} frames  peak {peak:6.1f} MiB  ({elapsed:5.1f} s)")
+    print()
+    print(row("", "renders", "check s", "bare s", "wall ratio", "cpu ratio", "goal"))
+    print(row("---", "---:", "---:", "---:", "---:", "---:", "---"))
+    print("\n".join(table))
 
 
 if __name__ == "__main__":

@@ -93,8 +93,16 @@ def rotation_matrices(value: ArrayLike, name: str, *, atol: float = ROTATION_ATO
         raise ValueError(f"{name}: expected shape (..., 3, 3) or (..., 4, 4), got {matrix.shape}")
     rotation = matrix[..., :3, :3]
     leading = rotation.shape[:-2]
-    checks = blockwise(_orthogonality_and_determinant, leading, 2, rotation.reshape(*leading, 9))
-    orthogonality, determinant = checks[..., 0], checks[..., 1]
+    if leading:
+        entries = rotation.reshape(*leading, 9)
+        checks = blockwise(_orthogonality_and_determinant, leading, 2, entries)
+        orthogonality, determinant = checks[..., 0], checks[..., 1]
+    else:  # one matrix: the same kernel on its nine entries as floats, the same bits
+        # without numpy's overhead on one-element arrays, which is most of the cost
+        orthogonality, determinant = (
+            np.asarray(value, float)
+            for value in _orthogonality_and_determinant(rotation.ravel().tolist())
+        )
     bad = (orthogonality > atol) | (np.abs(determinant - 1.0) > atol)
     if np.any(bad):
         index = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()
@@ -108,7 +116,7 @@ def rotation_matrices(value: ArrayLike, name: str, *, atol: float = ROTATION_ATO
     return rotation
 
 
-def _orthogonality_and_determinant(entries: FloatArray) -> list[FloatArray]:
+def _orthogonality_and_determinant(entries: Any) -> list[Any]:
     """max |RᵀR − I| and det R, from the nine entries of R in row-major order."""
     a, b, c, d, e, f, g, h, i = entries
     off = [

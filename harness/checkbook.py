@@ -105,8 +105,7 @@ class CheckBook:
         """The angle, in degrees, of the rotation taking one image's orientation to the other's."""
         first = self.transforms[check.first][:3, :3]
         second = self.transforms[check.second][:3, :3]
-        _, angle = matrices.axis_angle_from_matrix(first.T @ second)
-        return float(np.rad2deg(angle))
+        return float(np.rad2deg(matrices.rotation_angle(first.T @ second)))
 
 
 def _file_label(ref: ImageRef) -> str:

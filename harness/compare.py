@@ -158,11 +158,11 @@ def classify(actual: RenderedImage, expected: RenderedImage, tolerance: Toleranc
 def compute_metrics(
     actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
 ) -> Metrics:
-    """All metrics of ``actual`` against ``expected``; SSIM and PSNR come from scikit-image."""
+    """All metrics of ``actual`` against ``expected``; SSIM and PSNR are scikit-image's."""
     classes = classify(actual, expected, tolerance)
     difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
     squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
-    box = changed_box(expected.color, actual.color)
+    box = _bounding_box(classes.color_error > 0)  # changed_box(expected.color, actual.color)
     psnr = peak_signal_noise_ratio_where_changed(expected.color, actual.color, box)
     ssim = structural_similarity_where_changed(expected.color, actual.color, box)
     return Metrics(
@@ -190,12 +190,15 @@ Box = tuple[int, int, int, int]  # top, bottom, left, right (exclusive)
 
 def changed_box(first: NDArray[np.uint8], second: NDArray[np.uint8]) -> Box | None:
     """The smallest box holding every pixel where the two RGB images differ; ``None`` if none."""
-    rows = np.flatnonzero(np.any(first != second, axis=(1, 2)))
+    return _bounding_box(np.any(first != second, axis=-1))
+
+
+def _bounding_box(mask: NDArray[np.bool_]) -> Box | None:
+    """The smallest box holding every true pixel of ``(H, W)`` ``mask``; ``None`` if none."""
+    rows = np.flatnonzero(mask.any(axis=1))
     if rows.size == 0:
         return None
-    columns = np.flatnonzero(
-        np.any(first[rows[0] : rows[-1] + 1] != second[rows[0] : rows[-1] + 1], axis=(0, 2))
-    )
+    columns = np.flatnonzero(mask[rows[0] : rows[-1] + 1].any(axis=0))
     return int(rows[0]), int(rows[-1]) + 1, int(columns[0]), int(columns[-1]) + 1
 
 
@@ -208,16 +211,28 @@ def peak_signal_noise_ratio_where_changed(
     squared error is the box's scaled by the ratio of their areas: PSNR
     gains 10·log10(image area / box area).  Infinite for identical images.
     """
-    from skimage.metrics import peak_signal_noise_ratio
-
     if box is None:
         return math.inf
     top, bottom, left, right = box
-    inside = peak_signal_noise_ratio(
-        first[top:bottom, left:right], second[top:bottom, left:right], data_range=255
+    inside = _peak_signal_noise_ratio(
+        first[top:bottom, left:right], second[top:bottom, left:right], data_range=255.0
     )
     area = first.shape[0] * first.shape[1]
     return float(inside + 10.0 * math.log10(area / ((bottom - top) * (right - left))))
+
+
+def _peak_signal_noise_ratio(
+    first: NDArray[np.uint8], second: NDArray[np.uint8], *, data_range: float
+) -> np.float64:
+    """``skimage.metrics.peak_signal_noise_ratio`` for two ``uint8`` images, step for step.
+
+    Restated rather than imported: skimage's module imports ``scipy.stats``
+    (a quarter of a second) for a function this one does not use.  The tests
+    hold the two to bit-for-bit equality.
+    """
+    difference = first.astype(np.float64) - second.astype(np.float64)
+    mean_squared_error = np.mean(difference**2, dtype=np.float64)
+    return np.float64(10 * np.log10((data_range**2) / mean_squared_error))
 
 
 def structural_similarity_where_changed(

@@ -3,23 +3,31 @@
 Colour is 8-bit RGB PNG with string metadata (PNG text chunks); depth is a
 single-channel float32 OpenEXR (channel ``Z``, lossless zip).  Every failure
 is an :class:`~harness.errors.ImageFileError` that names the file.
+
+OpenImageIO is imported by the functions that use it: a ``check`` whose
+frames all pass on the golden fast path decodes nothing and never loads it.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import OpenImageIO as oiio
 from numpy.typing import NDArray
 
 from harness.errors import ImageFileError
+
+if TYPE_CHECKING:
+    import OpenImageIO as oiio
 
 METADATA_PREFIX = "harness:"
 
 
 def write_png(path: Path, color: NDArray[np.uint8], metadata: dict[str, str] | None = None) -> None:
     """Write ``(H, W, 3) uint8`` RGB, with ``metadata`` as ``harness:<key>`` text chunks."""
+    import OpenImageIO as oiio
+
     height, width, channels = color.shape
     spec = oiio.ImageSpec(width, height, channels, oiio.UINT8)
     for key, value in (metadata or {}).items():
@@ -29,6 +37,8 @@ def write_png(path: Path, color: NDArray[np.uint8], metadata: dict[str, str] | N
 
 def write_exr(path: Path, depth: NDArray[np.float32]) -> None:
     """Write ``(H, W) float32`` depth as a lossless single-channel EXR."""
+    import OpenImageIO as oiio
+
     height, width = depth.shape
     spec = oiio.ImageSpec(width, height, 1, oiio.FLOAT)
     spec.channelnames = ("Z",)
@@ -38,6 +48,8 @@ def write_exr(path: Path, depth: NDArray[np.float32]) -> None:
 
 def read_png(path: Path) -> tuple[NDArray[np.uint8], dict[str, str]]:
     """Read an 8-bit RGB image and its ``harness:`` metadata."""
+    import OpenImageIO as oiio
+
     pixels, spec = _read(path, oiio.UINT8)
     if spec.nchannels != 3:
         raise ImageFileError(f"{path}: expected 3 channels (RGB), found {spec.nchannels}")
@@ -51,6 +63,8 @@ def read_png(path: Path) -> tuple[NDArray[np.uint8], dict[str, str]]:
 
 def read_exr(path: Path) -> NDArray[np.float32]:
     """Read a single-channel float depth image as ``(H, W) float32``."""
+    import OpenImageIO as oiio
+
     pixels, spec = _read(path, oiio.FLOAT)
     if spec.nchannels != 1:
         raise ImageFileError(f"{path}: expected 1 depth channel, found {spec.nchannels}")
@@ -60,6 +74,8 @@ def read_exr(path: Path) -> NDArray[np.float32]:
 def _read(
     path: Path, pixel_type: oiio.TypeDesc | oiio.BASETYPE
 ) -> tuple[NDArray[np.generic], oiio.ImageSpec]:
+    import OpenImageIO as oiio
+
     if not path.is_file():
         raise ImageFileError(f"{path}: no such file")
     image = oiio.ImageInput.open(str(path))
@@ -78,6 +94,8 @@ def _read(
 
 
 def _write(path: Path, spec: oiio.ImageSpec, pixels: NDArray[np.generic]) -> None:
+    import OpenImageIO as oiio
+
     output = oiio.ImageOutput.create(str(path))
     if output is None:
         raise ImageFileError(f"{path}: cannot write this format: {oiio.geterror()}")

@@ -35,6 +35,7 @@ __all__ = [
     "matrix_lerp",
     "matrix_slerp",
     "rotation_about",
+    "rotation_angle",
     "translation",
 ]
 
@@ -107,12 +108,7 @@ def axis_angle_from_matrix(
     0° the axis is undefined and +x is returned.
     """
     r = rotation_matrices(rotation, "rotation", atol=atol)
-    v = 0.5 * np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
-        axis=-1,
-    )
-    sin = np.linalg.norm(v, axis=-1)
-    cos = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
+    v, sin, cos = _skew_sine_cosine(r)
     angle = np.arctan2(sin, cos)
     near = v / np.where(sin > 0, sin, 1.0)[..., None]
     symmetric = 0.5 * (r + np.swapaxes(r, -1, -2)) - cos[..., None, None] * np.eye(3)
@@ -124,6 +120,26 @@ def axis_angle_from_matrix(
     axis = np.where((cos < 0)[..., None], far, near)
     axis = np.where((sin == 0)[..., None] & (cos > 0)[..., None], _X_AXIS, axis)
     return axis, angle
+
+
+def rotation_angle(rotation: ArrayLike, *, atol: float = ROTATION_ATOL) -> FloatArray:
+    """The angle in [0, π] of R, the one :func:`axis_angle_from_matrix` returns, shape ``(...)``.
+
+    For when only the angle is wanted: the axis costs most of the logarithm.
+    """
+    _, sin, cos = _skew_sine_cosine(rotation_matrices(rotation, "rotation", atol=atol))
+    return np.asarray(np.arctan2(sin, cos))
+
+
+def _skew_sine_cosine(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """v, the skew part of R as a vector, |v| = sin θ, and (tr R − 1)/2 = cos θ."""
+    v = 0.5 * np.stack(
+        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
+        axis=-1,
+    )
+    sin = np.linalg.norm(v, axis=-1)
+    cos = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
+    return v, sin, cos
 
 
 def matrix_slerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +13,7 @@ import pytest
 
 from harness.cli import main
 from harness.image_files import read_png, write_png
-from tests.conftest import Project
+from tests.conftest import ROOT, Project
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -490,9 +492,61 @@ def test_internal_errors_are_one_line_not_a_traceback(
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("simulated")
 
-    monkeypatch.setattr("harness.cli.check_cmd.run_check", explode)
+    monkeypatch.setattr("harness.runner.run_check", explode)
     status, out, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: RuntimeError: simulated" in err
     assert "Traceback" not in out + err
     assert os.environ.get("PYOPENGL_PLATFORM") == "osmesa"
+
+
+# ---------------------------------------------------------------- what each command imports
+HEAVY = {"numpy", "pyrender", "OpenGL", "trimesh", "scipy", "skimage", "OpenImageIO"}
+
+
+def modules_loaded_by(tmp_path: Path, code: str) -> set[str]:
+    """The modules a fresh interpreter holds after running ``code`` (the project importable)."""
+    listing = tmp_path / "modules.json"
+    dump = f"import json, sys; open({str(listing)!r}, 'w').write(json.dumps([*sys.modules]))"
+    script = f"{code}\n{dump}"
+    environment = {**os.environ, "PYTHONPATH": str(ROOT)}
+    subprocess.run([sys.executable, "-c", script], check=True, env=environment, capture_output=True)
+    return set(json.loads(listing.read_text()))
+
+
+def test_importing_the_cli_loads_nothing_heavy(tmp_path: Path) -> None:
+    loaded = modules_loaded_by(tmp_path, "import harness.cli")
+    assert "harness.cli" in loaded
+    assert not {name.partition(".")[0] for name in loaded} & HEAVY
+
+
+def test_list_loads_no_renderer_and_no_image_library(tmp_path: Path) -> None:
+    loaded = modules_loaded_by(tmp_path, "from harness.cli import main; main(['list'])")
+    assert "harness.scene" in loaded
+    assert not {name.partition(".")[0] for name in loaded} & (HEAVY - {"numpy"})
+
+
+def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None:
+    project.write_script(
+        "pair",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene, differ
+
+        SCENE = Scene(
+            name="pair",
+            size=(64, 64),
+            frames=[Pose(name=f"a{angle}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle))
+                    for angle in (0, 40)],
+            checks=[differ("a0", "a40")],
+        )
+        """,
+    )
+    argv = ["check", *project.args("--out", str(project.out))]
+    loaded = modules_loaded_by(tmp_path, f"from harness.cli import main; main({argv!r})")
+    (check,) = json.loads((project.out / "results.json").read_text())["scenes"][0]["checks"]
+    assert check["status"] == "pass"
+    assert check["metrics"]["psnr"] is not None  # it compared the two
+    assert "skimage.metrics._structural_similarity" in loaded
+    assert "scipy.stats" not in loaded

@@ -157,6 +157,22 @@ def test_metrics_where_changed_equal_skimage_on_the_whole_image(
     )
 
 
+@pytest.mark.parametrize(
+    ("height", "width", "changed"), [(16, 16, 1), (40, 70, 300), (64, 48, 3072)]
+)
+def test_psnr_is_skimages_bit_for_bit(height: int, width: int, changed: int) -> None:
+    from skimage.metrics import peak_signal_noise_ratio
+
+    rng = np.random.default_rng(height)
+    first = rng.integers(0, 256, size=(height, width, 3), dtype=np.uint8)
+    second = first.copy()
+    pixels = rng.choice(height * width, size=changed, replace=False)
+    second.reshape(-1, 3)[pixels] = rng.integers(0, 256, size=(changed, 3), dtype=np.uint8)
+    whole = (0, height, 0, width)  # the box is the image: no area correction
+    expected = peak_signal_noise_ratio(first, second, data_range=255)
+    assert peak_signal_noise_ratio_where_changed(first, second, whole) == expected
+
+
 def test_changed_box_is_tight() -> None:
     first = np.zeros((20, 30, 3), np.uint8)
     second = first.copy()

@@ -24,6 +24,7 @@ from harness.matrices import (
     matrix_lerp,
     matrix_slerp,
     rotation_about,
+    rotation_angle,
     translation,
 )
 from harness.quaternion import Quaternion, nlerp, slerp
@@ -139,6 +140,19 @@ def test_log_is_accurate_at_zero_and_half_turn(angle: float) -> None:
     np.testing.assert_allclose(found_angle, expected, atol=1e-9)
 
 
+@given(unit_quaternions())
+def test_rotation_angle_is_the_logarithms_angle(q: Quaternion) -> None:
+    r = q.to_matrix()
+    assert rotation_angle(r) == axis_angle_from_matrix(r)[1]  # the same bits
+
+
+def test_rotation_angle_broadcasts() -> None:
+    angles_ = np.linspace(0.0, np.pi, 7)
+    r = matrix_from_axis_angle(np.random.default_rng(5).normal(size=(7, 3)), angles_)
+    np.testing.assert_array_equal(rotation_angle(r), axis_angle_from_matrix(r)[1])
+    np.testing.assert_allclose(rotation_angle(r), angles_, atol=1e-12)
+
+
 def test_log_of_identity_is_zero_about_x() -> None:
     axis, angle = axis_angle_from_matrix(np.eye(3))
     assert angle == 0.0
@@ -216,6 +230,7 @@ def test_nlerp_is_not_matrix_lerp() -> None:
         (lambda: rotation_about(np.diag([1.0, -1.0, 1.0]), [0, 0, 0]), "rotation.*reflection"),
         (lambda: rotation_about(np.eye(3), [0, 0]), "pivot"),
         (lambda: axis_angle_from_matrix(1.01 * np.eye(3)), "rotation.*not a rotation"),
+        (lambda: rotation_angle(np.diag([1.0, -1.0, 1.0])), "rotation.*reflection"),
         (lambda: matrix_slerp(np.eye(3), np.ones((3, 3)), 0.5), "r1"),
         (lambda: matrix_lerp(np.eye(3), np.eye(3), np.nan), "t"),
         (lambda: gram_schmidt(np.eye(4)), "matrix"),
@@ -229,7 +244,8 @@ def test_bad_input_names_the_argument(call: Callable[[], object], message: str) 
 def test_public_names() -> None:
     assert set(matrices.__all__) == {
         "rotation_about", "axis_angle_from_matrix", "matrix_from_axis_angle", "basis_slerp",
-        "matrix_from_euler", "gram_schmidt", "matrix_lerp", "matrix_slerp", "translation",
+        "matrix_from_euler", "gram_schmidt", "matrix_lerp", "matrix_slerp", "rotation_angle",
+        "translation",
     }  # fmt: skip
 
 

@@ -2,6 +2,12 @@
 
 Each subcommand is a small module with ``add_arguments(parser)`` and
 ``run(args) -> int``; the exit statuses are those of :mod:`harness.exit_codes`.
+
+Subcommand modules import the library inside ``run``, not at the top: the
+parser is built from every subcommand, so whatever they imported at the top
+would load for every command (``harness list`` would load the renderer,
+OpenImageIO and scikit-image's metrics).  Importing :mod:`harness.cli` loads
+neither numpy nor anything that renders or reads images.
 """
 
 from __future__ import annotations

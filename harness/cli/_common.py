@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from harness.backend import BACKENDS, default_backend
 from harness.errors import UsageError
 from harness.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
-from harness.loader import LoadedScene, Suite, load_suite
-from harness.results import FAILING, RunResult, Status
+
+if TYPE_CHECKING:
+    from harness.loader import LoadedScene, Suite
+    from harness.results import RunResult
 
 
 def add_scenes_argument(parser: argparse.ArgumentParser) -> None:
@@ -45,6 +48,8 @@ def add_backend_argument(parser: argparse.ArgumentParser) -> None:
 
 def load_selected(scenes_dir: Path, names: list[str]) -> Suite:
     """Load the suite; unknown names, or no scenes at all, are usage errors."""
+    from harness.loader import load_suite
+
     suite = load_suite(scenes_dir)
     known = set(suite.names) | {f.name for f in suite.failures}
     unknown = [n for n in names if n not in known]
@@ -67,6 +72,8 @@ def find_scene(suite: Suite, name: str) -> LoadedScene:
 
 def print_report(run: RunResult) -> None:
     """One line per problem and per measured pair, and the scenes' notes."""
+    from harness.results import FAILING, Status
+
     for scene in run.scenes:
         if scene.error:
             print(f"ERROR   {scene.scene}: {scene.error}")

@@ -12,13 +12,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness import accept
 from harness.cli._common import invocation
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.golden import GoldenStore
 from harness.invocation import DEFAULT_GOLDEN
-from harness.results import summary_lines
-from harness.selection import Selection
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,6 +47,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness import accept
+    from harness.golden import GoldenStore
+    from harness.results import summary_lines
+    from harness.selection import Selection
+
     selection = Selection.parse(args.selected)
     document = accept.read_results(args.source)
     store = GoldenStore(args.golden)

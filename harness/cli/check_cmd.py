@@ -7,12 +7,6 @@ from dataclasses import replace
 from pathlib import Path
 
 from harness.cli._common import add_suite_arguments, invocation, load_selected, print_report
-from harness.evidence import EvidenceFolder
-from harness.golden import GoldenStore
-from harness.render import shared_renderer
-from harness.report import build_report, read_results
-from harness.results import summary_lines, write_results
-from harness.runner import run_check
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,6 +24,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.evidence import EvidenceFolder
+    from harness.golden import GoldenStore
+    from harness.render import shared_renderer
+    from harness.report import build_report, read_results
+    from harness.results import summary_lines, write_results
+    from harness.runner import run_check
+
     suite = load_selected(args.scenes, args.scenes_selected)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()

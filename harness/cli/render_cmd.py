@@ -13,8 +13,6 @@ from harness.cli._common import (
 )
 from harness.errors import UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.image_files import write_png
-from harness.render import render_frames, shared_renderer
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -32,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.image_files import write_png
+    from harness.render import render_frames, shared_renderer
+
     loaded = find_scene(load_selected(args.scenes, [args.scene]), args.scene)
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out}: exists and is not a folder")

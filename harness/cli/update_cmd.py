@@ -9,11 +9,6 @@ from __future__ import annotations
 import argparse
 
 from harness.cli._common import add_suite_arguments, load_selected, print_report
-from harness.golden import GoldenStore
-from harness.render import shared_renderer
-from harness.results import summary_lines
-from harness.runner import run_update
-from harness.selection import Selection
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,6 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.golden import GoldenStore
+    from harness.render import shared_renderer
+    from harness.results import summary_lines
+    from harness.runner import run_update
+    from harness.selection import Selection
+
     selection = Selection.parse(args.scenes_selected)
     suite = load_selected(args.scenes, selection.scenes)
     for loaded in suite.scenes:
