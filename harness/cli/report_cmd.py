@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.report import build_report, read_results
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -27,6 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.report import build_report, read_results
+
     files = [read_results(path) for path in args.inputs]
     page = build_report(files, args.out, self_contained=args.self_contained)
     print(f"report: {page}")
