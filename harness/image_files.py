@@ -4,8 +4,9 @@ Colour is 8-bit RGB PNG with string metadata (PNG text chunks); depth is a
 single-channel float32 OpenEXR (channel ``Z``, lossless zip).  Every failure
 is an :class:`~harness.errors.ImageFileError` that names the file.
 
-OpenImageIO is imported by the functions that use it: a ``check`` whose
-frames all pass on the golden fast path decodes nothing and never loads it.
+OpenImageIO is imported by the functions that use it, so that a process
+that reads and writes no image file (``harness list``, a ``check`` whose
+frames all pass on the golden fast path and keep no evidence) never loads it.
 """
 
 from __future__ import annotations
