@@ -3,6 +3,13 @@
 Colour is 8-bit RGB PNG with string metadata (PNG text chunks); depth is a
 single-channel float32 OpenEXR (channel ``Z``, lossless zip).  Every failure
 is an :class:`~harness.errors.ImageFileError` that names the file.
+
+Files are byte-reproducible: the same pixels and metadata give the same
+bytes.  Compression is fixed (:data:`PNG_COMPRESSION_LEVEL`,
+:data:`EXR_COMPRESSION`), and the EXR carries no time stamp: OpenImageIO
+stamps the current time into an EXR header (``capDate``, read back as
+``DateTime``) unless the spec's ``DateTime`` is set, and an empty one writes
+no attribute at all.
 """
 
 from __future__ import annotations
@@ -16,12 +23,17 @@ from numpy.typing import NDArray
 from harness.errors import ImageFileError
 
 METADATA_PREFIX = "harness:"
+#: zlib level of PNG's deflate (OpenImageIO's default, stated so it cannot drift).
+PNG_COMPRESSION_LEVEL = 6
+#: OpenEXR's lossless zip at level 4 (OpenEXR's default, stated likewise).
+EXR_COMPRESSION = "zip:4"
 
 
 def write_png(path: Path, color: NDArray[np.uint8], metadata: dict[str, str] | None = None) -> None:
     """Write ``(H, W, 3) uint8`` RGB, with ``metadata`` as ``harness:<key>`` text chunks."""
     height, width, channels = color.shape
     spec = oiio.ImageSpec(width, height, channels, oiio.UINT8)
+    spec.attribute("png:compressionLevel", PNG_COMPRESSION_LEVEL)
     for key, value in (metadata or {}).items():
         spec.attribute(METADATA_PREFIX + key, value)
     _write(path, spec, color)
@@ -32,7 +44,8 @@ def write_exr(path: Path, depth: NDArray[np.float32]) -> None:
     height, width = depth.shape
     spec = oiio.ImageSpec(width, height, 1, oiio.FLOAT)
     spec.channelnames = ("Z",)
-    spec.attribute("compression", "zip")
+    spec.attribute("compression", EXR_COMPRESSION)
+    spec.attribute("DateTime", "")  # no time stamp (see the module docstring)
     _write(path, spec, depth[..., None])
 
 

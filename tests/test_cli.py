@@ -496,3 +496,30 @@ def test_internal_errors_are_one_line_not_a_traceback(
     assert "internal error: RuntimeError: simulated" in err
     assert "Traceback" not in out + err
     assert os.environ.get("PYOPENGL_PLATFORM") == "osmesa"
+
+
+def test_deleted_goldens_are_recreated_byte_for_byte(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """The committed goldens are reproducible: deleting and updating gives the same bytes."""
+    project.copy_scene("spin")
+    committed = project.snapshot()
+    for path in (project.golden / "spin").glob("inside_0[34]*"):
+        path.unlink()  # inside_030 and inside_045, colour and depth
+    (project.golden / "spin" / "outside_090.depth.exr").unlink()
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    assert "update: 2 added, 1 changed, 45 unchanged, 0 removed" in out
+    assert project.snapshot() == committed
+
+
+def test_update_of_an_unchanged_tree_changes_no_byte(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    for script in sorted((Path(__file__).resolve().parent.parent / "scenes").glob("*.py")):
+        project.copy_scene(script.stem)
+    committed = project.snapshot()
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    assert " 0 added, 0 changed," in out and "0 removed" in out
+    assert project.snapshot() == committed

@@ -50,3 +50,26 @@ def test_wrong_channel_counts_are_refused(tmp_path: Path) -> None:
 def test_unknown_format_cannot_be_written(tmp_path: Path) -> None:
     with pytest.raises(ImageFileError, match="cannot write this format"):
         write_png(tmp_path / "a.nope", np.zeros((4, 4, 3), np.uint8))
+
+
+def test_exr_carries_no_time_stamp(tmp_path: Path) -> None:
+    """OpenImageIO stamps the time into an EXR header unless told not to."""
+    import OpenImageIO as oiio
+
+    write_exr(tmp_path / "d.exr", np.ones((4, 4), np.float32))
+    image = oiio.ImageInput.open(str(tmp_path / "d.exr"))
+    names = [a.name for a in image.spec().extra_attribs]
+    image.close()
+    assert "DateTime" not in names and "capDate" not in names
+    assert b"capDate" not in (tmp_path / "d.exr").read_bytes()
+
+
+def test_same_pixels_give_the_same_bytes(tmp_path: Path) -> None:
+    rng = np.random.default_rng(2)
+    depth = rng.uniform(0, 10, (32, 32)).astype(np.float32)
+    color = rng.integers(0, 256, (32, 32, 3), dtype=np.uint8)
+    for name in ("first", "second"):
+        write_exr(tmp_path / f"{name}.exr", depth)
+        write_png(tmp_path / f"{name}.png", color, {"scene": "spin"})
+    assert (tmp_path / "first.exr").read_bytes() == (tmp_path / "second.exr").read_bytes()
+    assert (tmp_path / "first.png").read_bytes() == (tmp_path / "second.png").read_bytes()
