@@ -34,6 +34,7 @@ __all__ = [
     "compare",
     "compute_metrics",
     "diff_image",
+    "rejections",
 ]
 
 
@@ -99,18 +100,27 @@ class Comparison:
 def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance) -> Comparison:
     """Measure ``actual`` against ``expected`` and judge it with ``tolerance``."""
     metrics = compute_metrics(actual, expected, tolerance)
+    reasons = _reasons(metrics.differing_pixels, metrics.max_depth_error, tolerance)
+    return Comparison(passed=not reasons, metrics=metrics, tolerance=tolerance, reasons=reasons)
+
+
+def rejections(
+    actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
+) -> tuple[str, ...]:
+    """Why ``tolerance`` rejects ``actual`` (empty: it passes); :func:`compare`'s verdict
+    without the metrics that do not decide (SSIM, PSNR, RMS)."""
+    classes = classify(actual, expected, tolerance)
+    depth = float(classes.depth_error[classes.both_covered].max(initial=0.0))
+    return _reasons(int(classes.differing.sum()), depth, tolerance)
+
+
+def _reasons(differing: int, depth_error: float, tolerance: Tolerance) -> tuple[str, ...]:
     reasons = []
-    if metrics.differing_pixels > tolerance.max_differing_pixels:
-        reasons.append(
-            f"{metrics.differing_pixels} pixels differ (> {tolerance.max_differing_pixels})"
-        )
-    if metrics.max_depth_error > tolerance.max_depth_error:
-        reasons.append(
-            f"depth differs by {metrics.max_depth_error:.2e} (> {tolerance.max_depth_error:g})"
-        )
-    return Comparison(
-        passed=not reasons, metrics=metrics, tolerance=tolerance, reasons=tuple(reasons)
-    )
+    if differing > tolerance.max_differing_pixels:
+        reasons.append(f"{differing} pixels differ (> {tolerance.max_differing_pixels})")
+    if depth_error > tolerance.max_depth_error:
+        reasons.append(f"depth differs by {depth_error:.2e} (> {tolerance.max_depth_error:g})")
+    return tuple(reasons)
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
@@ -57,6 +57,7 @@ class ManifestEntry:
     png_sha256: str
     exr_sha256: str
     inputs: dict[str, Any] = field(default_factory=dict)
+    audit: dict[str, Any] = field(default_factory=dict)  # harness.audit.FrameAudit.to_manifest()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -178,12 +179,19 @@ class SceneUpdate:
         self.staged: list[tuple[Path, Path]] = []
         self.outcomes: dict[str, UpdateOutcome] = {}
 
-    def add(self, frame: str, image: RenderedImage, inputs: dict[str, Any]) -> UpdateOutcome:
-        """Stage ``frame``; say whether its golden is added, changed or unchanged."""
+    def add(
+        self,
+        frame: str,
+        image: RenderedImage,
+        inputs: dict[str, Any],
+        audit: dict[str, Any] | None = None,
+    ) -> UpdateOutcome:
+        """Stage ``frame`` (with what the audit found); say whether its golden is added,
+        changed or unchanged."""
         paths = self.store.paths(self.scene, frame)
         old = self.old.frames.get(frame) if self.old else None
         if old is not None and self.store.fast_match(self.old, self.scene, frame, image):
-            self.entries[frame] = old
+            self.entries[frame] = old if audit is None else replace(old, audit=audit)
             self.outcomes[frame] = UpdateOutcome.UNCHANGED
             return UpdateOutcome.UNCHANGED
         self.folder.mkdir(parents=True, exist_ok=True)
@@ -203,6 +211,7 @@ class SceneUpdate:
             png_sha256=_written_sha256(staged_color),
             exr_sha256=_written_sha256(staged_depth),
             inputs=inputs,
+            audit=audit or {},
         )
         outcome = UpdateOutcome.CHANGED if paths.color.exists() else UpdateOutcome.ADDED
         self.outcomes[frame] = outcome

@@ -239,6 +239,7 @@ class SceneResult:
     removed: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
     description: str = ""
+    exempt: dict[str, str] = field(default_factory=dict)  # frames the audit excuses, and why
 
     @property
     def failed(self) -> bool:
@@ -264,6 +265,7 @@ class SceneResult:
             "frames": [f.to_dict() for f in self.frames],
             "checks": [c.to_dict() for c in self.checks],
             "description": self.description,
+            "exempt": dict(self.exempt),
         }
 
 

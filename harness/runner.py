@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+from harness.audit import audit_frame, warning_notes
 from harness.checkbook import CheckBook
 from harness.compare import Metrics, Tolerance, compare, compute_metrics
 from harness.errors import GoldenError
@@ -157,6 +158,7 @@ def check_scene(
         checks=tuple(checks),
         notes=tuple(notes),
         description=scene.description,
+        exempt=dict(scene.exempt),
     )
 
 
@@ -201,14 +203,22 @@ def update_scene(
                 message=rendered.error,
             )
             if not rendered.error:
-                image = rendered.images[rendered.frame.representations[0]]
-                change = staging.add(rendered.frame.name, image, rendered.frame.inputs())
-                metrics = None
-                if change == UpdateOutcome.CHANGED:
-                    metrics = against_old_golden(
-                        store, scene.name, rendered.frame.name, image, scene.tolerance
-                    )
-                result = replace(result, status=Status.PASS, update=change, metrics=metrics)
+                primary = rendered.frame.representations[0]
+                image = rendered.images[primary]
+                audit = audit_frame(
+                    scene, rendered.frame, rendered.transforms[primary], image, renderer
+                )
+                if audit.refused:
+                    result = replace(result, status=Status.FAIL, message=audit.refusal())
+                else:
+                    frame = rendered.frame
+                    change = staging.add(frame.name, image, frame.inputs(), audit.to_manifest())
+                    metrics = None
+                    if change == UpdateOutcome.CHANGED:
+                        metrics = against_old_golden(
+                            store, scene.name, frame.name, image, scene.tolerance
+                        )
+                    result = replace(result, status=Status.PASS, update=change, metrics=metrics)
             results.append(result)
         outcome = SceneResult(
             scene=scene.name,
@@ -216,12 +226,17 @@ def update_scene(
             frames=tuple(results),
             checks=tuple(checks),
             description=scene.description,
+            notes=warning_notes(scene),
+            exempt=dict(scene.exempt),
         )
         if outcome.failed:
             staging.discard()
-            note = "goldens not written: every frame must render and every check must hold"
+            note = (
+                "goldens not written: every frame must render, pass the audit, "
+                "and every check must hold"
+            )
             kept = tuple(replace(f, update=None) for f in results)  # nothing was added or changed
-            return replace(outcome, frames=kept, notes=(note,))
+            return replace(outcome, frames=kept, notes=(*outcome.notes, note))
         removed = staging.commit()
     except BaseException:
         staging.discard()

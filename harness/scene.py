@@ -22,7 +22,7 @@ representation of every frame must agree with the frame's primary one.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -119,6 +119,7 @@ class Scene:
     checks: Sequence[Check] | None = None
     size: tuple[int, int] = DEFAULT_SIZE
     description: str = ""
+    exempt: Mapping[str, str] = field(default_factory=dict)
     resolved_checks: tuple[ResolvedCheck, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -140,6 +141,7 @@ class Scene:
             raise SceneError(
                 f"scene {self.name!r}: size must be two integers >= 16, got {self.size!r}"
             )
+        self._check_exemptions(seen)
         checks = every_representation_agrees(self.frames) if self.checks is None else self.checks
         object.__setattr__(self, "checks", tuple(checks))
         object.__setattr__(self, "resolved_checks", tuple(self._resolve(c) for c in checks))
@@ -153,6 +155,17 @@ class Scene:
             if frame.name == name:
                 return frame
         raise KeyError(name)
+
+    def _check_exemptions(self, frames: set[str]) -> None:
+        """``exempt`` names frames of this scene, each with a reason (see :mod:`harness.audit`)."""
+        object.__setattr__(self, "exempt", dict(self.exempt))
+        for frame, reason in self.exempt.items():
+            if frame not in frames:
+                raise SceneError(f"scene {self.name!r}: exempt names unknown frame {frame!r}")
+            if not isinstance(reason, str) or not reason.strip():
+                raise SceneError(
+                    f"scene {self.name!r}: exempt[{frame!r}] needs a reason, got {reason!r}"
+                )
 
     def _resolve(self, check: Check) -> ResolvedCheck:
         return ResolvedCheck(

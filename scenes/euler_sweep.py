@@ -1,12 +1,13 @@
 """Euler sweep: Unity's ZXY order (z first, then x, then y, about the fixed axes).
 
 Each angle is swept on its own, then all three together.  The quaternion
-path builds q_y·q_x·q_z; the matrix path composes Ry·Rx·Rz.
+path builds q_y·q_x·q_z; the matrix path composes Ry·Rx·Rz.  The four sweeps
+pass through the identity at 0°, and those frames must render alike.
 """
 
 from harness.frames import Pose
 from harness.rotations import Euler
-from harness.scene import Scene
+from harness.scene import Scene, agree, every_representation_agrees
 
 PIVOT = (0.1, 0.0, -0.1)
 SWEEP = range(-135, 181, 45)  # 8 angles; x = ±90 is gimbal lock (see gimbal_lock.py)
@@ -27,4 +28,14 @@ frames = [
     ),
 ]
 
-SCENE = Scene(name="euler_sweep", description=__doc__ or "", frames=frames)
+identities = ["z_p000", "x_p000", "y_p000", "xyz3"]
+
+SCENE = Scene(
+    name="euler_sweep",
+    description=__doc__ or "",
+    frames=frames,
+    checks=[
+        *every_representation_agrees(frames),
+        *(agree(identities[0], other) for other in identities[1:]),
+    ],
+)

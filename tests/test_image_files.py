@@ -58,6 +58,7 @@ def test_exr_carries_no_time_stamp(tmp_path: Path) -> None:
 
     write_exr(tmp_path / "d.exr", np.ones((4, 4), np.float32))
     image = oiio.ImageInput.open(str(tmp_path / "d.exr"))
+    assert image is not None
     names = [a.name for a in image.spec().extra_attribs]
     image.close()
     assert "DateTime" not in names and "capDate" not in names

@@ -15,6 +15,7 @@ from typing import NoReturn
 from harness import __version__
 from harness.cli import (
     accept_cmd,
+    audit_cmd,
     check_cmd,
     diff_cmd,
     list_cmd,
@@ -31,6 +32,7 @@ COMMANDS = {
     "check": check_cmd,
     "update": update_cmd,
     "accept": accept_cmd,
+    "audit": audit_cmd,
     "render": render_cmd,
     "diff": diff_cmd,
     "report": report_cmd,

@@ -1,11 +1,17 @@
-"""List the scenes, each with its description's first line, their frames, and broken scripts."""
+"""List the scenes, each with its description's first line, their frames, and broken scripts.
+
+With ``--frames``, each frame also shows what its golden's audit recorded:
+perturbations it cannot see by construction, and the scene's exemption.
+"""
 
 from __future__ import annotations
 
 import argparse
 
 from harness.cli._common import add_suite_arguments, load_selected
+from harness.errors import GoldenError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
+from harness.golden import GoldenStore, Manifest
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -15,6 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     suite = load_selected(args.scenes, [])
+    store = GoldenStore(args.golden)
     for loaded in suite.scenes:
         scene = loaded.scene
         representations = sorted({r for f in scene.frames for r in f.representations})
@@ -27,11 +34,25 @@ def run(args: argparse.Namespace) -> int:
             + (f"  {summary}" if summary else "")
         )
         if args.frames:
+            manifest = _manifest(store, scene.name)
             for frame in scene.frames:
                 print(
                     f"    {frame.name:<24} {type(frame).__name__}: "
                     f"{', '.join(frame.representations)}"
                 )
+                entry = manifest.frames.get(frame.name) if manifest else None
+                audit = entry.audit if entry else {}
+                for perturbation, reason in audit.get("insensitive", {}).items():
+                    print(f"        insensitive to {perturbation}: {reason}")
+                if frame.name in scene.exempt:
+                    print(f"        exempt: {scene.exempt[frame.name]}")
     for failure in suite.failures:
         print(f"{failure.name:<14} ERROR  {failure.message}")
     return EXIT_FAILED if suite.failures else EXIT_OK
+
+
+def _manifest(store: GoldenStore, scene: str) -> Manifest | None:
+    try:
+        return store.manifest(scene)
+    except GoldenError:
+        return None  # `check` reports it; listing goes on
