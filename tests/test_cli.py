@@ -11,6 +11,7 @@ import pytest
 
 from harness.cli import main
 from harness.image_files import read_png, write_png
+from harness.loader import Suite
 from tests.conftest import Project
 
 
@@ -21,11 +22,11 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
 
 
 # ---------------------------------------------------------------- list
-def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str]) -> None:
+def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str], suite: Suite) -> None:
     status, out, _ = run(capsys, "list")
     assert status == 0
-    for scene in ("spin", "euler_sweep", "slerp", "composition", "gimbal_lock", "double_cover"):
-        assert scene in out
+    listed = [line.split()[0] for line in out.splitlines()]
+    assert listed == list(suite.names)
 
 
 def test_list_shows_the_first_line_of_each_description(

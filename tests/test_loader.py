@@ -8,14 +8,15 @@ import pytest
 
 from harness.errors import SceneError
 from harness.loader import Suite, load_scene, load_suite
-from tests.conftest import Project
+from tests.conftest import ROOT, Project
 
 
 def test_project_scenes_all_load(suite: Suite) -> None:
+    """Every script in scenes/ loads, one scene each, with names of their own."""
     assert suite.failures == ()
-    assert sorted(suite.names) == [
-        "composition", "double_cover", "euler_sweep", "gimbal_lock", "slerp", "spin",
-    ]  # fmt: skip
+    scripts = sorted((ROOT / "scenes").glob("*.py"))
+    assert scripts and sorted(s.script for s in suite.scenes) == scripts
+    assert len(set(suite.names)) == len(scripts)
 
 
 @pytest.mark.parametrize(

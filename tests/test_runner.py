@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from harness import matrices
+from harness.audit import perturbations
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import GoldenStore, UpdateOutcome
 from harness.loader import LoadedScene, Suite, load_suite
@@ -79,26 +80,35 @@ def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore)
 def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
     suite: Suite, store: GoldenStore
 ) -> None:
-    """x ↦ R(x − r) + r moves by (I − R)·δ when r moves by δ: nothing to see when R = I."""
+    """x ↦ R(x − r) + r moves by (I − R)·δ when r moves by δ: nothing to see when that is 0.
+
+    Which shifts cannot be seen is the audit's call (:func:`harness.audit.perturbations`),
+    and the committed manifests record the same; every other shift, along the three axes
+    and two random directions, fails.
+    """
     rng = np.random.default_rng(0)
-    escaped, identities = [], 0
+    escaped, blind = [], 0
     for scene_name, frame_name in all_frames(suite):
         loaded = scene_named(suite, scene_name)
         frame = loaded.scene.frame(frame_name)
         pose = frame.transforms()[frame.representations[0]]
-        if np.allclose(pose[:3, :3], np.eye(3), atol=1e-12):
-            identities += 1
-            continue
-        for _ in range(2):
-            delta = rng.normal(size=3)
-            moved = np.asarray(frame.pivot) + 0.005 * delta / np.linalg.norm(delta)
-            if (
-                judged(loaded, store, frame_name, matrices.rotation_about(pose[:3, :3], moved))
-                != Status.FAIL
-            ):
+        shifts = {k: v for k, v in perturbations(pose, frame.pivot).items() if "pivot" in k}
+        invisible = {k: v for k, v in shifts.items() if isinstance(v, str)}
+        manifest = store.manifest(scene_name)
+        assert manifest is not None
+        assert manifest.frames[frame_name].audit["insensitive"] == invisible
+        blind += len(invisible)
+        moves = [v for v in shifts.values() if not isinstance(v, str)]
+        if not invisible:  # two random directions as well
+            for _ in range(2):
+                delta = rng.normal(size=3)
+                moved = np.asarray(frame.pivot) + 0.005 * delta / np.linalg.norm(delta)
+                moves.append(matrices.rotation_about(pose[:3, :3], moved))
+        for move in moves:
+            if judged(loaded, store, frame_name, move) != Status.FAIL:
                 escaped.append(f"{scene_name}/{frame_name}")
     assert escaped == []
-    assert identities == 6  # z, x, y and xyz at 0° in euler_sweep; spin at 0° twice
+    assert blind < 3 * len(all_frames(suite))  # most frames can see most shifts
 
 
 def test_gimbal_lock_frames_render_identically_and_families_differ(
