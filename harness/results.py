@@ -22,6 +22,7 @@ from typing import Any
 
 from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
+from harness.cross_backend import CrossRasterizerRule
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.explain import Explanation
 from harness.golden import UpdateOutcome
@@ -37,9 +38,10 @@ class Status(StrEnum):
     MISSING = "missing"
     ERROR = "error"
     MEASURED = "measured"
+    FLAKY = "flaky"  # failed, and a second render differed from the first
 
 
-FAILING = frozenset({Status.FAIL, Status.MISSING, Status.ERROR})
+FAILING = frozenset({Status.FAIL, Status.MISSING, Status.ERROR, Status.FLAKY})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -102,6 +104,7 @@ class FrameResult:
     explanation: Explanation | None = None  # why a failing frame differs from its golden
     accept_command: str = ""  # promotes this frame's render to its golden
     inputs: dict[str, Any] | None = None  # the frame's inputs, kept with its render
+    cross_rule: CrossRasterizerRule | None = None  # judged across rasterisers, by this rule
 
     @property
     def label(self) -> str:
@@ -162,7 +165,7 @@ def _record(result: FrameResult | CheckResult) -> dict[str, Any]:
         value = getattr(result, item.name)
         if isinstance(value, StrEnum | ImageRef):
             value = str(value)
-        elif isinstance(value, Metrics | Tolerance | Evidence | Explanation):
+        elif isinstance(value, Metrics | Tolerance | Evidence | Explanation | CrossRasterizerRule):
             value = value.to_dict()
         values[item.name] = value
     return values
@@ -291,7 +294,7 @@ class RunResult:
             "checks": {
                 str(st): sum(c.status == st for c in checks)
                 for st in Status
-                if st != Status.MISSING
+                if st not in (Status.MISSING, Status.FLAKY)
             },
             "scenes": {
                 "total": len(self.scenes),
@@ -324,7 +327,8 @@ def summary_lines(run: RunResult) -> list[str]:
     frames, checks = counts["frames"], counts["checks"]
     return [
         f"{run.command}: {sum(frames.values())} frames: {frames['pass']} passed, "
-        f"{frames['fail']} failed, {frames['missing']} missing, {frames['error']} errors; "
+        f"{frames['fail']} failed, {frames['flaky']} flaky, {frames['missing']} missing, "
+        f"{frames['error']} errors; "
         f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
         f"{checks['error']} errors, {checks['measured']} measured; "
         f"{counts['scenes']['error']} scene errors"

@@ -17,6 +17,7 @@ from pathlib import Path
 from harness.audit import audit_frame, warning_notes
 from harness.checkbook import CheckBook
 from harness.compare import Metrics, Tolerance, compare, compute_metrics
+from harness.cross_backend import CrossRasterizerRule, compare_across
 from harness.errors import GoldenError
 from harness.evidence import EvidenceFolder
 from harness.explain import explain_failure
@@ -42,6 +43,7 @@ from harness.results import (
 )
 from harness.scene import Scene
 from harness.selection import Selection, needed_part
+from harness.variants import choose
 
 
 def judge_frame(
@@ -53,17 +55,26 @@ def judge_frame(
     *,
     renderer: Renderer | None = None,
     hints: Invocation = AS_INSTALLED,
+    rule: CrossRasterizerRule | None = None,
 ) -> FrameResult:
-    """The frame's primary image against its golden.
+    """The frame's primary image against its golden, by the strict rule or by ``rule``
+    (:mod:`harness.cross_backend`, for goldens another rasteriser made).
 
-    A failing or missing frame keeps its render as evidence; a failing one is
-    explained (:mod:`harness.explain`) when the ``renderer`` is at hand to
-    segment it.  ``hints`` spells the commands the result suggests.
+    A failing or missing frame keeps its render as evidence.  With the
+    ``renderer`` at hand, a failing frame is rendered once more: if the two
+    renders differ, the renderer is not deterministic and the frame is
+    ``flaky`` (still a failure) rather than a regression; and it is explained
+    (:mod:`harness.explain`) by segmenting it.  ``hints`` spells the commands
+    the result suggests.
     """
     frame = rendered.frame
     label = f"{scene.name}/{frame.name}"
     result = FrameResult(  # a failure until shown otherwise
-        scene=scene.name, frame=frame.name, status=Status.ERROR, tolerance=scene.tolerance
+        scene=scene.name,
+        frame=frame.name,
+        status=Status.ERROR,
+        tolerance=scene.tolerance,
+        cross_rule=rule,
     )
     if rendered.error:
         return replace(result, message=rendered.error)
@@ -94,16 +105,24 @@ def judge_frame(
         golden = store.load(scene.name, frame.name, scene.size)
     except GoldenError as exc:
         return replace(result, message=f"{exc}; regenerate with: {hints.command('update', label)}")
-    comparison = compare(image, golden, scene.tolerance)
+    if rule is None:
+        comparison = compare(image, golden, scene.tolerance)
+    else:
+        comparison = compare_across(image, golden, scene.tolerance, rule)
     if comparison.passed:
         return replace(result, status=Status.PASS, metrics=comparison.metrics)
     failed = kept(golden)
+    status, message = Status.FAIL, "; ".join(comparison.reasons)
     explanation = None
     if renderer is not None and primary in rendered.transforms:
+        transform = rendered.transforms[primary]
+        if not renderer.render(transform, frame.pivot, scene.size).same_pixels(image):
+            status = Status.FLAKY
+            message = f"two renders differ: the renderer is not deterministic; {message}"
         entry = manifest.frames.get(frame.name) if manifest else None
         explanation = explain_failure(
             actual=image,
-            actual_labels=renderer.segment(rendered.transforms[primary], frame.pivot, scene.size),
+            actual_labels=renderer.segment(transform, frame.pivot, scene.size),
             golden=golden,
             tolerance=scene.tolerance,
             recorded_inputs=entry.inputs if entry else None,
@@ -113,8 +132,8 @@ def judge_frame(
         )
     return replace(
         failed,
-        status=Status.FAIL,
-        message="; ".join(comparison.reasons),
+        status=status,
+        message=message,
         metrics=comparison.metrics,
         evidence=replace(failed.evidence, golden=paths.color, golden_depth=paths.depth),
         explanation=explanation,
@@ -131,18 +150,25 @@ def check_scene(
     hints: Invocation = AS_INSTALLED,
 ) -> SceneResult:
     """Judge every frame of ``scene`` against its golden and evaluate its checks."""
-    notes: list[str] = []
-    try:
-        manifest = store.manifest(scene.name)
-    except GoldenError as exc:
-        manifest = None
-        notes.append(f"{exc}; regenerate with: {hints.command('update', scene.name)}")
+    judging = choose(store, scene.name, renderer.backend)
+    notes, store, manifest = list(judging.notes), judging.store, judging.manifest
+    if judging.problem:
+        notes.append(f"{judging.problem}; regenerate with: {hints.command('update', scene.name)}")
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
     for rendered in render_frames(scene, renderer):
         frames.append(
-            judge_frame(scene, rendered, store, manifest, evidence, renderer=renderer, hints=hints)
+            judge_frame(
+                scene,
+                rendered,
+                store,
+                manifest,
+                evidence,
+                renderer=renderer,
+                hints=hints,
+                rule=judging.rule,
+            )
         )
         checks.extend(book.add(rendered))
     if manifest is not None and any(f.status == Status.FAIL for f in frames):

@@ -14,6 +14,7 @@ from harness.render import shared_renderer
 from harness.results import summary_lines
 from harness.runner import run_update
 from harness.selection import Selection
+from harness.variants import variant_store
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="scenes or single frames to update (default: all)",
     )
     add_suite_arguments(parser)
+    parser.add_argument(
+        "--variant",
+        action="store_true",
+        help="keep these goldens as the --backend's own variant (golden/@BACKEND/), "
+        "leaving the shared ones alone; check then judges that backend against it",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -31,10 +38,13 @@ def run(args: argparse.Namespace) -> int:
     suite = load_selected(args.scenes, selection.scenes)
     for loaded in suite.scenes:
         selection.check_frames_exist(loaded.scene.name, [f.name for f in loaded.scene.frames])
+    store = GoldenStore(args.golden)
+    if args.variant:
+        store = variant_store(store, args.backend)
     result = run_update(
         suite,
         selection.scenes,
-        GoldenStore(args.golden),
+        store,
         shared_renderer(args.backend),
         selection=selection,
     )
