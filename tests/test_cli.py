@@ -60,7 +60,13 @@ def test_check_passes_on_the_committed_goldens(
     results = json.loads((tmp_path / "out" / "results.json").read_text())
     assert results["schema"] == 1
     assert results["exit_code"] == 0
-    assert results["summary"]["frames"] == {"pass": 54, "fail": 0, "missing": 0, "error": 0}
+    assert results["summary"]["frames"] == {
+        "pass": 54,
+        "fail": 0,
+        "missing": 0,
+        "error": 0,
+        "flaky": 0,
+    }
     frame = results["scenes"][1]["frames"][0]
     assert set(frame) == {
         "scene",
@@ -75,8 +81,11 @@ def test_check_passes_on_the_committed_goldens(
         "explanation",
         "accept_command",
         "inputs",
+        "cross_rule",
     }
-    assert list(frame)[-3:] == ["explanation", "accept_command", "inputs"]  # new keys last
+    assert list(frame)[-4:] == ["explanation", "accept_command", "inputs", "cross_rule"]
+    assert frame["cross_rule"] is None  # the goldens' backend renders: the strict rule
+    assert results["scenes"][1]["exempt"] == {}
     assert frame["fast_path"] is True
     assert results["provenance"]["backend"] == "osmesa"
 

@@ -12,19 +12,24 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
 from harness import matrices
 from harness.audit import perturbations
+from harness.cli import main
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import GoldenStore, UpdateOutcome
+from harness.image import RenderedImage
 from harness.loader import LoadedScene, Suite, load_suite
-from harness.render import RenderedFrame, render_frames, shared_renderer
-from harness.results import Status
+from harness.provenance import Provenance
+from harness.render import Labels, RenderedFrame, Size, render_frames, shared_renderer
+from harness.results import RunResult, SceneResult, Status, summary_lines
 from harness.runner import check_scene, judge_frame, run_check, run_update
 from harness.scene import Scene
+from harness.types import FloatArray, Vector
 from tests.conftest import ROOT, Project
 from tests.fakes import FAKE_PROVENANCE, FakeRenderer
 
@@ -329,3 +334,90 @@ print(sorted(m for m in ("OpenGL", "pyrender", "trimesh") if m in sys.modules))
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout == "[]\n"
+
+
+class Flickering:
+    """The real renderer, with the colour of the renders numbered in ``off`` (from 1) halved."""
+
+    def __init__(self, off: Callable[[int], bool]) -> None:
+        self.real = shared_renderer("osmesa")
+        self.backend, self.calls, self.off = self.real.backend, 0, off
+
+    @property
+    def provenance(self) -> Provenance:
+        return self.real.provenance
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        return self.real.segment(transform, pivot, size)
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        image = self.real.render(transform, pivot, size)
+        self.calls += 1
+        if not self.off(self.calls):
+            return image
+        return RenderedImage(color=np.ascontiguousarray(image.color // 2), depth=image.depth)
+
+
+def tiny_check(project: Project, renderer: Flickering) -> SceneResult:
+    project.write_scene("tiny", [40])  # renders 1-4: its representations, primary first
+    assert main(["update", *project.args()]) == 0
+    loaded = load_suite(project.scenes).scenes[0]
+    return check_scene(loaded.scene, loaded.script, GoldenStore(project.golden), renderer, None)
+
+
+def test_a_frame_whose_two_renders_differ_is_flaky_not_failed(project: Project) -> None:
+    result = tiny_check(project, Flickering(off=lambda call: call == 1))  # the re-render is 5th
+    frame = result.frames[0]
+    assert frame.status == Status.FLAKY and "two renders of the frame differ" in frame.message
+    run = RunResult(command="check", scenes=(result,), provenance=None)
+    assert run.exit_code == 1
+    assert run.counts()["frames"]["flaky"] == 1
+    assert "0 failed, 1 flaky" in summary_lines(run)[0]
+
+
+def test_a_regression_that_renders_the_same_twice_is_a_failure(project: Project) -> None:
+    result = tiny_check(project, Flickering(off=lambda call: True))
+    assert result.frames[0].status == Status.FAIL
+
+
+def test_a_frame_that_passes_is_rendered_once(project: Project) -> None:
+    renderer = Flickering(off=lambda call: False)
+    assert tiny_check(project, renderer).frames[0].status == Status.PASS
+    assert renderer.calls == 4
+
+
+def noisy(image: RenderedImage, rng: np.random.Generator) -> RenderedImage:
+    """llvmpipe on another CPU: shading off by up to ±2 levels, depth by ±1e-6, at random."""
+    hit = rng.random(image.depth.shape) < 0.5
+    shade = rng.integers(-2, 3, image.color.shape) * hit[..., None]
+    color = np.clip(image.color.astype(np.int16) + shade, 0, 255).astype(np.uint8)
+    wobble = rng.uniform(-1e-6, 1e-6, image.depth.shape) * hit * (image.depth > 0)
+    return RenderedImage(color=color, depth=(image.depth + wobble).astype(np.float32))
+
+
+def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
+    suite: Suite, store: GoldenStore
+) -> None:
+    rng = np.random.default_rng(8)
+    renderer = shared_renderer("osmesa")
+    wrong = []
+    for scene_name, frame_name in all_frames(suite):
+        scene = scene_named(suite, scene_name).scene
+        frame = scene.frame(frame_name)
+        primary = frame.representations[0]
+        pose = frame.transforms()[primary]
+        manifest = store.manifest(scene_name)
+        turns = [
+            matrices.rotation_about(
+                matrices.matrix_from_axis_angle(axis, 0.1, degrees=True), frame.pivot
+            )
+            @ pose
+            for axis in list(AXES.values())[:3]
+        ]
+        for transform, expected in [(pose, Status.PASS)] + [(t, Status.FAIL) for t in turns]:
+            image = noisy(renderer.render(transform, frame.pivot, scene.size), rng)
+            rendered = RenderedFrame(frame=frame, images={primary: image})
+            status = judge_frame(scene, rendered, store, manifest, None).status
+            if status != expected:
+                wrong.append(f"{scene_name}/{frame_name}: {status}, expected {expected}")
+    assert wrong == []
