@@ -325,10 +325,10 @@ def summary_lines(run: RunResult) -> list[str]:
         ]
     counts = run.counts()
     frames, checks = counts["frames"], counts["checks"]
+    flaky = f"{frames['flaky']} flaky, " if frames["flaky"] else ""
     return [
         f"{run.command}: {sum(frames.values())} frames: {frames['pass']} passed, "
-        f"{frames['fail']} failed, {frames['flaky']} flaky, {frames['missing']} missing, "
-        f"{frames['error']} errors; "
+        f"{frames['fail']} failed, {flaky}{frames['missing']} missing, {frames['error']} errors; "
         f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
         f"{checks['error']} errors, {checks['measured']} measured; "
         f"{counts['scenes']['error']} scene errors"

@@ -9,7 +9,8 @@ pixel, as the real stage marks it with a small sphere:
 
 * colour: the diagonal of T's rotation ``(R₀₀, R₁₁, R₂₂)``, mapped from
   ``[−1, 1]`` to ``0–255``, so that a turn changes it;
-* depth: ``10 − t_z`` (``t`` the translation of ``T``) over the box, the
+* depth: ``10 − t_z`` (``t`` the translation of ``T``) over the box, leaning
+  on the rest of ``T`` by :data:`LEAN` so that small turns and moves show; the
   pivot's ``10 − z`` at its pixel, 0 (nothing drawn) elsewhere.
 
 Equal transforms give identical images, and so do transforms a rounding
@@ -50,6 +51,13 @@ CORNERS = np.array(
 
 CAMERA_DISTANCE = 10.0
 
+#: Weights of the rotation's nine entries and of the translation's x and y in the
+#: box's depth: as on the real stage's slanted faces, a turn of a tenth of a degree
+#: or a pivot moved by 0.005 changes depth by more than the default 1e-4, so the
+#: audit that ``update`` runs (:mod:`harness.audit`) finds the fake's frames sensitive.
+LEAN = np.array([[1.0, 0.7, 0.3], [0.2, 1.3, 0.9], [0.6, 0.4, 1.7]])
+LEAN_T = np.array([0.5, 0.3])
+
 
 class FakeRenderer:
     """Draws the projected bounding box of the cube; counts the images it made."""
@@ -88,7 +96,7 @@ def _draw(transform: FloatArray, pivot: Vector, size: Size) -> tuple[RenderedIma
     top, bottom = _span(height / 2 - corners[1] * scale, height)
     diagonal = np.diagonal(np.asarray(transform)[:3, :3])
     color[top:bottom, left:right] = np.rint(127.5 + 127.5 * diagonal).astype(np.uint8)
-    depth[top:bottom, left:right] = CAMERA_DISTANCE - transform[2, 3]
+    depth[top:bottom, left:right] = CAMERA_DISTANCE - transform[2, 3] + _lean(transform)
     labels[top:bottom, left:right] = CUBE
     column = math.floor(width / 2 + pivot[0] * scale)
     row = math.floor(height / 2 - pivot[1] * scale)
@@ -97,6 +105,12 @@ def _draw(transform: FloatArray, pivot: Vector, size: Size) -> tuple[RenderedIma
         depth[row, column] = CAMERA_DISTANCE - pivot[2]
         labels[row, column] = MARKER
     return RenderedImage(color=color, depth=depth), labels
+
+
+def _lean(transform: FloatArray) -> float:
+    """How far the box's depth leans on the rest of the transform (see :data:`LEAN`)."""
+    matrix = np.asarray(transform)
+    return float(np.sum(LEAN * matrix[:3, :3]) + LEAN_T @ matrix[:2, 3])
 
 
 def _span(values: FloatArray, limit: int) -> tuple[int, int]:

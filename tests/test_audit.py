@@ -22,13 +22,11 @@ from harness.compare import Tolerance
 from harness.errors import SceneError
 from harness.frames import Interpolated, Pose
 from harness.golden import GoldenStore
-from harness.image import RenderedImage
 from harness.loader import Suite
-from harness.provenance import Provenance
-from harness.render import Size, cube_mask, render_frames, shared_renderer
+from harness.render import render_frames, shared_renderer
 from harness.rotations import AxisAngle, Euler
 from harness.scene import Scene, agree
-from harness.types import FloatArray, Vector
+from harness.types import Vector
 from tests.conftest import Project
 
 # Turning 180° about an axis perpendicular to the pivot p carries the cube's centre to 2p.
@@ -48,7 +46,8 @@ def test_identity_cannot_see_a_moved_pivot_and_a_turn_about_z_not_one_along_z() 
         matrices.matrix_from_axis_angle((0, 0, 1), 30, degrees=True), (0.1, 0.2, 0.3)
     )
     blind = {k: v for k, v in perturbations(about_z, (0.1, 0.2, 0.3)).items() if isinstance(v, str)}
-    assert list(blind) == ["pivot_z"] and "rotation axis" in blind["pivot_z"]
+    assert list(blind) == ["pivot_z"]
+    assert "rotation axis" in blind["pivot_z"]
 
 
 def test_a_shift_moves_the_cube_by_i_minus_r_delta() -> None:
@@ -92,7 +91,8 @@ def audit_of(scene: Scene) -> FrameAudit:
 def test_a_frame_leaving_the_view_is_clipped() -> None:
     audit = audit_of(pose_scene("orbit", FAR_LEFT))
     assert audit.margin_px < MARGIN_PX
-    assert audit.refused and "clipped" in audit.refusal()
+    assert audit.refused
+    assert "clipped" in audit.refusal()
 
 
 def test_a_far_away_cube_is_too_small() -> None:
@@ -124,30 +124,20 @@ def test_every_committed_frame_is_trusted(suite: Suite, store: GoldenStore) -> N
             assert trusted or frame.name in scene.exempt, f"{scene.name}/{frame.name}"
 
 
-def test_the_cube_mask_leaves_out_the_marker() -> None:
+def test_the_marker_on_the_border_is_not_the_cube_clipped() -> None:
+    """The audit measures the cube alone (the renderer's segmentation), not the marker."""
     renderer = shared_renderer("osmesa")
-    pivot = (0.0, 1.0, -1.0)  # the marker stands clear of the unturned cube
-    drawn = renderer.render(np.eye(4), pivot, (256, 256)).depth > 0
-    mask = cube_mask(renderer, np.eye(4), pivot, (256, 256))
-    assert np.all(drawn[mask]) and (drawn & ~mask).sum() > 20
-
-
-class Unmasked:
-    """A renderer without ``cube_mask``: everything it draws counts as cube."""
-
-    backend = "fake"
-    provenance = Provenance.from_dict({})
-
-    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
-        width, height = size
-        depth = np.zeros((height, width), np.float32)
-        depth[2:5, 3:7] = 1.0
-        return RenderedImage(color=np.zeros((height, width, 3), np.uint8), depth=depth)
-
-
-def test_a_renderer_without_a_mask_counts_every_drawn_pixel() -> None:
-    mask = cube_mask(Unmasked(), np.eye(4), (0, 0, 0), (16, 16))
-    assert mask.sum() == 12
+    pivot = (2.73, -1.26, 0.0)  # the marker touches the right edge of a 96×96 view
+    scene = Scene(
+        name="marked",
+        size=(96, 96),
+        frames=[Pose(name="f", rotation=AxisAngle(axis=(0, 0, 1), angle=0), pivot=pivot)],
+    )
+    drawn = renderer.render(np.eye(4), pivot, scene.size).depth > 0
+    assert drawn[:, -1].any()  # drawn pixels do reach the border
+    audit = audit_of(scene)
+    assert audit.margin_px >= MARGIN_PX
+    assert audit.problems == ()
 
 
 # ------------------------------------------------------------------ update refuses, exempt
@@ -175,7 +165,8 @@ def test_update_refuses_a_clipped_frame_naming_it(
     out = capsys.readouterr().out
     assert "FAIL    orbit/gone  audit: clipped" in out
     assert "exempt 'gone' with a reason" in out
-    assert "goldens not written" in out and not (project.golden / "orbit").exists()
+    assert "goldens not written" in out
+    assert not (project.golden / "orbit").exists()
 
 
 def test_an_exempt_frame_is_written_and_recorded(
@@ -307,7 +298,6 @@ SCENE = Scene(
 '''
 
 
-@pytest.mark.render
 def test_a_new_scene_updates_and_the_per_frame_tests_pass(tmp_path: Path) -> None:
     """A copy of the repository gains a scene; ``update`` writes it; the suite's own
     per-frame tests (which find the scenes themselves) pass for it."""

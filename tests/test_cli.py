@@ -531,5 +531,6 @@ def test_update_of_an_unchanged_tree_changes_no_byte(
     committed = project.snapshot()
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
-    assert " 0 added, 0 changed," in out and "0 removed" in out
+    assert " 0 added, 0 changed," in out
+    assert "0 removed" in out
     assert project.snapshot() == committed

@@ -49,7 +49,9 @@ def test_a_depth_step_within_one_colour_is_an_edge() -> None:
     image = square()
     image.depth[10:20, 15:20] += 0.5  # the right half stands back: a step, same colour
     band = edge_band(image, color_threshold=8, band_px=0)
-    assert band[15, 14] and band[15, 15] and not band[15, 12]
+    assert band[15, 14]
+    assert band[15, 15]
+    assert not band[15, 12]
 
 
 def test_the_offset_fit_finds_the_sample_and_stays_on_the_disc() -> None:
@@ -78,7 +80,8 @@ def test_a_sub_pixel_sample_offset_passes_and_a_tilt_does_not() -> None:
     tilted = square()
     tilted.depth[10:20, 10:20] += np.linspace(0, 2e-4, 10, dtype=np.float32)[:, None]
     verdict = compare_across(tilted, golden, Tolerance())
-    assert not verdict.passed and "beyond one sub-pixel sample offset" in verdict.reasons[0]
+    assert not verdict.passed
+    assert "beyond one sub-pixel sample offset" in verdict.reasons[0]
     inside = square()
     inside.color[14, 14] = (0, 0, 0)  # a changed pixel inside a face
     assert "away from the golden's edges" in compare_across(inside, golden, Tolerance()).reasons[0]
@@ -128,7 +131,6 @@ print(json.dumps({"status": status, "caught": caught}))
 """
 
 
-@pytest.mark.render
 def test_egl_passes_the_osmesa_goldens_and_still_catches_a_fifth_of_a_degree(
     tmp_path: Path,
 ) -> None:
@@ -141,15 +143,18 @@ def test_egl_passes_the_osmesa_goldens_and_still_catches_a_fifth_of_a_degree(
     assert run.returncode == 0, run.stderr[-3000:]
     report = json.loads(run.stdout.splitlines()[-1])
     assert report["status"] == 0, run.stdout[-3000:]
-    assert len(report["caught"]) > 40 and all(report["caught"])
+    assert len(report["caught"]) > 40
+    assert all(report["caught"])
     notes = [line for line in run.stdout.splitlines() if "cross-rasterizer rule:" in line]
     assert sorted(line.split(":")[0] for line in notes) == ["NOTE    double_cover", "NOTE    spin"]
     results = json.loads((tmp_path / "results.json").read_text())
     frames = [f for s in results["scenes"] for f in s["frames"]]
-    assert len(frames) == 54 and all(f["cross_rule"] == DEFAULT_RULE.to_dict() for f in frames)
+    assert len(frames) == 54
+    assert all(f["cross_rule"] == DEFAULT_RULE.to_dict() for f in frames)
 
 
 def test_the_committed_goldens_record_osmesa(store: GoldenStore) -> None:
     """The rule above is needed because of this; a change here changes what check does."""
     manifest = store.manifest("spin")
-    assert manifest is not None and manifest.provenance["backend"] == "osmesa"
+    assert manifest is not None
+    assert manifest.provenance["backend"] == "osmesa"

@@ -61,7 +61,8 @@ def test_exr_carries_no_time_stamp(tmp_path: Path) -> None:
     assert image is not None
     names = [a.name for a in image.spec().extra_attribs]
     image.close()
-    assert "DateTime" not in names and "capDate" not in names
+    assert "DateTime" not in names
+    assert "capDate" not in names
     assert b"capDate" not in (tmp_path / "d.exr").read_bytes()
 
 

@@ -15,7 +15,8 @@ def test_project_scenes_all_load(suite: Suite) -> None:
     """Every script in scenes/ loads, one scene each, with names of their own."""
     assert suite.failures == ()
     scripts = sorted((ROOT / "scenes").glob("*.py"))
-    assert scripts and sorted(s.script for s in suite.scenes) == scripts
+    assert scripts
+    assert sorted(s.script for s in suite.scenes) == scripts
     assert len(set(suite.names)) == len(scripts)
 
 

@@ -312,7 +312,13 @@ def test_records_serialise_typed_values_as_strings_in_declaration_order() -> Non
     }
     updated = frame(Status.PASS, update=UpdateOutcome.CHANGED).to_dict()
     assert updated["update"] == "changed"
-    assert list(updated)[-4:] == ["update", "explanation", "accept_command", "inputs"]
+    assert list(updated)[-5:] == [
+        "update",
+        "explanation",
+        "accept_command",
+        "inputs",
+        "cross_rule",
+    ]
     assert frame(Status.PASS).to_dict()["update"] is None
 
 
@@ -375,9 +381,9 @@ def test_a_scene_counts_its_update_only_when_written() -> None:
     assert record["removed"] == ["c"]
 
 
-def test_scene_record_ends_with_its_description() -> None:
+def test_scene_record_ends_with_its_description_and_exemptions() -> None:
     record = SceneResult(scene="s", script="s.py", description="What s shows.").to_dict()
-    assert list(record)[-1] == "description"
+    assert list(record)[-2:] == ["description", "exempt"]
     assert record["description"] == "What s shows."
     assert record["status"] == "pass"
     assert SceneResult(scene="s", script="", error="x").to_dict()["status"] == "error"
@@ -401,7 +407,7 @@ def mixed_run(command: str) -> RunResult:
 
 def test_counts_count_every_status_that_can_occur() -> None:
     assert mixed_run("check").counts() == {
-        "frames": {"pass": 1, "fail": 1, "missing": 1, "error": 0},
+        "frames": {"pass": 1, "fail": 1, "missing": 1, "error": 0, "flaky": 0},
         "checks": {"pass": 1, "fail": 0, "error": 1, "measured": 1},
         "scenes": {"total": 2, "error": 1},
     }

@@ -236,7 +236,7 @@ def test_update_refuses_a_new_scene_whose_check_fails(project: Project) -> None:
     (scene,) = result.scenes
     assert scene.written is False
     assert scene.notes == (
-        "goldens not written: every frame must render and every check must hold",
+        "goldens not written: every frame must render, pass the audit, and every check must hold",
     )
     assert [c.status for c in scene.checks] == [Status.FAIL]
     assert not (project.golden / "one").exists()
@@ -279,7 +279,12 @@ def test_errors_of_one_frame_do_not_stop_the_others(project: Project) -> None:
         frames[1].message == "one/zero: axis: axis must have non-zero length, got [0.0, 0.0, 0.0]"
     )
     assert frames[2].message.startswith("one/nan: ")
-    assert renderer.renders == 2 * 4  # both good frames, every representation
+    audited = sum(  # the audit's perturbed renders of the good frames (update only)
+        not isinstance(moved, str)
+        for frame in load_suite(project.scenes).scenes[0].scene.frames[::3]
+        for moved in perturbations(frame.transforms()["quaternion"], frame.pivot).values()
+    )
+    assert renderer.renders == 2 * 4 + audited  # both good frames, every representation
     assert updated.scenes[0].written is False
     checked = run_check(load_suite(project.scenes), [], store, renderer, None)
     statuses = [f.status for f in checked.scenes[0].frames]
@@ -368,7 +373,8 @@ def tiny_check(project: Project, renderer: Flickering) -> SceneResult:
 def test_a_frame_whose_two_renders_differ_is_flaky_not_failed(project: Project) -> None:
     result = tiny_check(project, Flickering(off=lambda call: call == 1))  # the re-render is 5th
     frame = result.frames[0]
-    assert frame.status == Status.FLAKY and "two renders of the frame differ" in frame.message
+    assert frame.status == Status.FLAKY
+    assert "two renders differ: the renderer is not deterministic" in frame.message
     run = RunResult(command="check", scenes=(result,), provenance=None)
     assert run.exit_code == 1
     assert run.counts()["frames"]["flaky"] == 1

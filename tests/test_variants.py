@@ -25,7 +25,8 @@ def test_the_backend_that_made_the_goldens_is_judged_strictly(project: Project) 
     project.write_scene("tiny")
     assert main(["update", *project.args()]) == 0
     judging = choose(GoldenStore(project.golden), "tiny", "osmesa")
-    assert judging.rule is None and judging.notes == ()
+    assert judging.rule is None
+    assert judging.notes == ()
     assert judging.store.root == project.golden
 
 
