@@ -11,7 +11,7 @@ the two differ in two ways only:
   resolved by taking *one* of the four samples (``glBlitFramebuffer`` of depth
   copies a sample, it cannot average), the same one in every pixel.  Mesa's
   4× pattern puts it at ``s = (−2/16, +6/16)`` of a pixel (image x right, y
-  down); every frame of the suite fits ``s`` to ±0.005 px.
+  down): the median offset fitted over the suite is (−0.1250, +0.3741).
 
 **The depth bound.**  Away from edges, a face's depth is smooth, so the depth
 EGL stores at pixel ``p`` is the depth at ``p + s``::
@@ -33,9 +33,13 @@ every interior pixel must satisfy::
     |z_actual(p) − z_golden(p) − ∇z(p)·s|  ≤  ε + κ·r·|∇z(p)|
 
 The gradient term covers the estimate of ∇z being off by a fraction κ of
-itself (measured need: κ·r·|∇z| ≥ 0.19 % of |∇z|, on the steepest faces);
-``ε`` covers the quantisation (measured need with κ = 0.02: none; 1.8e-5
-without the gradient term).  A per-pixel bound without the common offset,
+itself, which grows on the steepest faces; ``ε`` covers the quantisation.
+Measured over the suite (EGL against the committed goldens): with κ = 0.02
+the largest residual needs ε ≥ 1.2e-6 (ε = 2e-5 is 16 times that); with
+ε = 2e-5 it needs κ ≥ 0.011 (κ = 0.02 is 1.8 times that).  Frames that show
+faces of one gradient direction only pin down ``s`` along it; the fit on the
+disc then takes the best offset there, which is why it is constrained rather
+than clipped.  A per-pixel bound without the common offset,
 ``|Δz| ≤ r·|∇z| + ε``, was measured too: it fails 8 unperturbed EGL frames and
 passes three 0.5° turns, so it is not used.
 
