@@ -59,7 +59,8 @@ class Renderer(Protocol):
 
     def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
         """Which object each pixel shows, ``(H, W) uint8``: :data:`BACKGROUND`,
-        :data:`CUBE` or :data:`MARKER`.  Asked for only when a frame fails."""
+        :data:`CUBE` or :data:`MARKER`.  Asked for when a frame fails, and by the
+        audit ``update`` runs (:mod:`harness.audit`)."""
         ...
 
 

@@ -1,9 +1,11 @@
 """The main job: render every frame of a scene, judge it, and check what must agree.
 
-``check`` compares each frame's primary image with its golden and evaluates
-the scene's checks (:class:`~harness.checkbook.CheckBook`); ``update``
-renders the same way and, only if every frame rendered and every check held,
-swaps in the new goldens.  Both walk the scene one frame at a time.  The
+``check`` compares each frame's primary image with its golden (the goldens
+and the rule :func:`~harness.variants.choose` picks) and evaluates the
+scene's checks (:class:`~harness.checkbook.CheckBook`); ``update`` renders
+the same way, audits every frame (:mod:`harness.audit`) and, only if every
+frame rendered and passed the audit and every check held, swaps in the new
+goldens.  Both walk the scene one frame at a time.  The
 renderer is handed in (:class:`~harness.render.Renderer`): the runner never
 starts OpenGL itself.
 """

@@ -18,6 +18,8 @@ is expected of them: :func:`agree` (within the scene's ``agreement``
 tolerance), :func:`differ` (they must not agree), or :func:`measure` (report
 how far apart they are, judge nothing).  Without ``checks``, every
 representation of every frame must agree with the frame's primary one.
+``exempt`` names frames the audit (:mod:`harness.audit`) lets through, each
+with the reason why.
 """
 
 from __future__ import annotations

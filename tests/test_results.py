@@ -86,6 +86,7 @@ SCENE = Scene(
         measure("a000", "a040"),
         agree("zero_axis", "a000"),
     ],
+    exempt={"a070": "an exemption, as results.json records it"},
 )
 """
 
