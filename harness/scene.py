@@ -121,7 +121,7 @@ class Scene:
     checks: Sequence[Check] | None = None
     size: tuple[int, int] = DEFAULT_SIZE
     description: str = ""
-    exempt: Mapping[str, str] = field(default_factory=dict)
+    exempt: Mapping[str, str] = field(default_factory=dict, hash=False)  # a dict: not hashed
     resolved_checks: tuple[ResolvedCheck, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -19,7 +19,6 @@ from harness.audit import (
 )
 from harness.cli import main
 from harness.compare import Tolerance
-from harness.errors import SceneError
 from harness.frames import Interpolated, Pose
 from harness.golden import GoldenStore
 from harness.loader import Suite
@@ -210,18 +209,6 @@ def test_list_frames_shows_what_each_frame_cannot_see(
     out = capsys.readouterr().out
     assert out.count("insensitive to pivot_") == 3  # a000 is the identity
     assert "insensitive to pivot_x: (I - R) delta = 0: the rotation is the identity" in out
-
-
-@pytest.mark.parametrize(
-    ("exempt", "message"),
-    [
-        ({"nope": "why"}, "exempt names unknown frame 'nope'"),
-        ({"f": " "}, r"exempt\['f'\] needs a reason"),
-    ],
-)
-def test_an_exemption_names_a_frame_and_a_reason(exempt: dict[str, str], message: str) -> None:
-    with pytest.raises(SceneError, match=message):
-        pose_scene("bad", (0.1, 0.2, 0.0), exempt=exempt)
 
 
 # ---------------------------------------------------------------------------- warnings

@@ -71,3 +71,26 @@ def test_invalid_scenes_name_what_is_wrong(declare: Callable[[], Scene], message
 def test_agreement_tolerance_defaults_to_the_golden_tolerance() -> None:
     scene = Scene(name="s", frames=[pose("a")])
     assert scene.agreement_tolerance is scene.tolerance
+
+
+@pytest.mark.parametrize(
+    ("exempt", "message"),
+    [
+        ({"nope": "why"}, "exempt names unknown frame 'nope'"),
+        ({"f": " "}, r"exempt\['f'\] needs a reason"),
+    ],
+)
+def test_an_exemption_names_a_frame_and_a_reason(exempt: dict[str, str], message: str) -> None:
+    with pytest.raises(SceneError, match=message):
+        Scene(
+            name="bad",
+            frames=[Pose(name="f", rotation=AxisAngle(axis=(0, 0, 1), angle=30))],
+            exempt=exempt,
+        )
+
+
+def test_a_scene_with_exemptions_is_still_hashable() -> None:
+    frames = [Pose(name="f", rotation=AxisAngle(axis=(0, 0, 1), angle=30))]
+    exempt = Scene(name="a", frames=frames, exempt={"f": "why"})
+    assert hash(exempt) == hash(Scene(name="a", frames=frames))
+    assert exempt != Scene(name="a", frames=frames)
