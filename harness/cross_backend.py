@@ -46,7 +46,8 @@ passes three 0.5° turns, so it is not used.
 **Edges** are found in the golden alone: between two 4-neighbours where
 coverage changes, where some colour channel changes by more than the
 tolerance's ``color_threshold``, or where depth kinks or jumps (the two
-one-sided differences differ by more than half the larger, plus 1e-4:
+one-sided differences differ by more than ``kink_ratio`` = ½ of the larger,
+plus ``kink_floor`` = 1e-4:
 a plane in perspective changes its slope by under 10 % a pixel here, a jump
 or a face edge by much more).  The band is both pixels of every such pair,
 grown by ``band_px``.  Colour and coverage may differ only inside the band,
@@ -80,6 +81,8 @@ class CrossRasterizerRule:
 
     name: str = "cross-rasterizer"
     band_px: int = 1
+    kink_ratio: float = 0.5  # a depth kink: one-sided slopes differ by this part of the larger
+    kink_floor: float = 1e-4  # ... plus this, scene units per pixel
     max_band_fraction: float = 0.01
     sample_offset_px: float = LARGEST_SAMPLE_OFFSET_PX
     gradient_error: float = 0.02  # κ
@@ -108,8 +111,11 @@ class CrossRasterizerRule:
 DEFAULT_RULE = CrossRasterizerRule()
 
 
-def edge_band(golden: RenderedImage, color_threshold: int, band_px: int) -> NDArray[np.bool_]:
-    """``(H, W) bool``: pixels within ``band_px`` of an edge of ``golden`` (module docstring)."""
+def edge_band(
+    golden: RenderedImage, color_threshold: int, rule: CrossRasterizerRule = DEFAULT_RULE
+) -> NDArray[np.bool_]:
+    """``(H, W) bool``: pixels within ``rule.band_px`` of an edge of ``golden`` (module
+    docstring)."""
     color = golden.color.astype(np.int16)
     depth = golden.depth.astype(np.float64)
     covered = depth > 0
@@ -120,12 +126,13 @@ def edge_band(golden: RenderedImage, color_threshold: int, band_px: int) -> NDAr
         _mark_pairs(edge, step, axis)
         forward = np.diff(depth, axis=axis)  # z(p+1) − z(p), one shorter along axis
         before, after = _trim(forward, axis, 0, 1), _trim(forward, axis, 1, 0)
-        kink = np.abs(after - before) > 0.5 * np.maximum(np.abs(after), np.abs(before)) + 1e-4
+        larger = np.maximum(np.abs(after), np.abs(before))
+        kink = np.abs(after - before) > rule.kink_ratio * larger + rule.kink_floor
         both = _trim(covered, axis, 0, 2) & _trim(covered, axis, 1, 1) & _trim(covered, axis, 2, 0)
         centre = np.zeros(covered.shape, bool)
         _trim(centre, axis, 1, 1)[...] = kink & both
         edge |= centre | _shift(centre, axis, 1) | _shift(centre, axis, -1)
-    return _grow(edge, band_px)
+    return _grow(edge, rule.band_px)
 
 
 def compare_across(
@@ -140,7 +147,7 @@ def compare_across(
     """
     metrics = compute_metrics(actual, expected, tolerance)
     classes = classify(actual, expected, tolerance)
-    band = edge_band(expected, tolerance.color_threshold, rule.band_px)
+    band = edge_band(expected, tolerance.color_threshold, rule)
     reasons = []
     outside = int((classes.differing & ~band).sum())
     if outside:

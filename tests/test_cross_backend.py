@@ -19,6 +19,7 @@ from harness.compare import Tolerance
 from harness.cross_backend import (
     DEFAULT_RULE,
     LARGEST_SAMPLE_OFFSET_PX,
+    CrossRasterizerRule,
     compare_across,
     edge_band,
     fit_offset,
@@ -39,7 +40,7 @@ def square(depth_of: float = 5.0) -> RenderedImage:
 
 
 def test_the_band_is_the_silhouette_grown_by_a_pixel() -> None:
-    band = edge_band(square(), color_threshold=8, band_px=1)
+    band = edge_band(square(), color_threshold=8)
     rows, columns = np.nonzero(band)
     assert (rows.min(), rows.max(), columns.min(), columns.max()) == (8, 21, 8, 21)
     assert not band[12:18, 12:18].any()  # the inside of the face is compared
@@ -48,7 +49,7 @@ def test_the_band_is_the_silhouette_grown_by_a_pixel() -> None:
 def test_a_depth_step_within_one_colour_is_an_edge() -> None:
     image = square()
     image.depth[10:20, 15:20] += 0.5  # the right half stands back: a step, same colour
-    band = edge_band(image, color_threshold=8, band_px=0)
+    band = edge_band(image, color_threshold=8, rule=CrossRasterizerRule(band_px=0))
     assert band[15, 14]
     assert band[15, 15]
     assert not band[15, 12]
@@ -91,7 +92,7 @@ def test_edge_differences_are_capped() -> None:
     golden = square()
     blurred = square()
     blurred.color[9:21, 9:21][~np.pad(np.ones((10, 10), bool), 1)] = (90, 20, 20)
-    rule = type(DEFAULT_RULE)(max_band_fraction=0.01)  # 10 pixels of 1024
+    rule = CrossRasterizerRule(max_band_fraction=0.01)  # 10 pixels of 1024
     verdict = compare_across(blurred, golden, Tolerance(), rule)
     assert verdict.reasons == ("44 edge pixels differ (> 10, cross-rasterizer)",)
 
