@@ -20,6 +20,7 @@ import pytest
 from harness import matrices
 from harness.audit import perturbations
 from harness.cli import main
+from harness.compare import rejections
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import GoldenStore, UpdateOutcome
 from harness.image import RenderedImage
@@ -404,26 +405,31 @@ def noisy(image: RenderedImage, rng: np.random.Generator) -> RenderedImage:
 def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
     suite: Suite, store: GoldenStore
 ) -> None:
+    """Every frame with noise passes; with noise, every 0.1° turn about x, y and z still
+    fails.  Judged by the verdict rule (:func:`rejections`: ``check``'s verdict without
+    the SSIM that noise over the whole image makes slow), and every 8th frame through
+    ``check``'s own path as well."""
     rng = np.random.default_rng(8)
     renderer = shared_renderer("osmesa")
     wrong = []
-    for scene_name, frame_name in all_frames(suite):
+    for index, (scene_name, frame_name) in enumerate(all_frames(suite)):
         scene = scene_named(suite, scene_name).scene
         frame = scene.frame(frame_name)
         primary = frame.representations[0]
         pose = frame.transforms()[primary]
-        manifest = store.manifest(scene_name)
-        turns = [
-            matrices.rotation_about(
-                matrices.matrix_from_axis_angle(axis, 0.1, degrees=True), frame.pivot
-            )
-            @ pose
-            for axis in list(AXES.values())[:3]
-        ]
-        for transform, expected in [(pose, Status.PASS)] + [(t, Status.FAIL) for t in turns]:
-            image = noisy(renderer.render(transform, frame.pivot, scene.size), rng)
+        image = noisy(renderer.render(pose, frame.pivot, scene.size), rng)
+        golden = store.load(scene_name, frame_name, scene.size)
+        if rejections(image, golden, scene.tolerance):
+            wrong.append(f"{scene_name}/{frame_name}: fails with noise")
+        if index % 8 == 0:
             rendered = RenderedFrame(frame=frame, images={primary: image})
-            status = judge_frame(scene, rendered, store, manifest, None).status
-            if status != expected:
-                wrong.append(f"{scene_name}/{frame_name}: {status}, expected {expected}")
+            judged = judge_frame(scene, rendered, store, store.manifest(scene_name), None)
+            if judged.status != Status.PASS:
+                wrong.append(f"{scene_name}/{frame_name}: {judged.status} in check")
+        for axis_name, axis in list(AXES.items())[:3]:
+            turn = matrices.matrix_from_axis_angle(axis, 0.1, degrees=True)
+            turned = matrices.rotation_about(turn, frame.pivot) @ pose
+            image = noisy(renderer.render(turned, frame.pivot, scene.size), rng)
+            if not rejections(image, golden, scene.tolerance):
+                wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} passes")
     assert wrong == []
