@@ -128,11 +128,21 @@ for loaded in load_suite(root / "scenes").scenes:
             result = judge_frame(scene, RenderedFrame(frame=frame, images={primary: image}),
                                  judging.store, judging.manifest, None, rule=judging.rule)
             caught.append(result.status == "fail")
-print(json.dumps({"status": status, "caught": caught}))
+import shutil
+copy = Path(out) / "copy"
+(copy / "scenes").mkdir(parents=True)
+shutil.copy(root / "scenes" / "double_cover.py", copy / "scenes")
+shutil.copytree(root / "golden" / "double_cover", copy / "golden" / "double_cover")
+where = ["--scenes", str(copy / "scenes"), "--golden", str(copy / "golden")]
+made = main(["update", "--variant", "--backend", "egl", *where])
+variant = main(["check", "--backend", "egl", "--out", str(copy / "out"), *where])
+frames = json.loads((copy / "out" / "results.json").read_text())["scenes"][0]["frames"]
+print(json.dumps({"status": status, "caught": caught, "made": made, "variant": variant,
+                  "strict_fast": [f["fast_path"] and f["cross_rule"] is None for f in frames]}))
 """
 
 
-def test_egl_passes_the_osmesa_goldens_and_still_catches_a_fifth_of_a_degree(
+def test_egl_passes_the_osmesa_goldens_catches_a_fifth_of_a_degree_and_keeps_a_variant(
     tmp_path: Path,
 ) -> None:
     run = subprocess.run(
@@ -152,6 +162,10 @@ def test_egl_passes_the_osmesa_goldens_and_still_catches_a_fifth_of_a_degree(
     frames = [f for s in results["scenes"] for f in s["frames"]]
     assert len(frames) == 54
     assert all(f["cross_rule"] == DEFAULT_RULE.to_dict() for f in frames)
+    # an EGL variant, made on purpose, judges EGL strictly and bit for bit
+    assert (report["made"], report["variant"]) == (0, 0)
+    assert report["strict_fast"] == [True] * 6
+    assert "judged against the egl variant" in run.stdout
 
 
 def test_the_committed_goldens_record_osmesa(store: GoldenStore) -> None:
