@@ -73,6 +73,12 @@ def results(folder: str, doc: dict[str, Any]) -> ResultsFile:
     return ResultsFile(path=Path(folder) / "results.json", document=doc)
 
 
+def test_a_flaky_frame_is_a_problem_shown_beside_the_failures() -> None:
+    doc = document(scene("a", [frame("a", "f1", "pass"), frame("a", "f2", "flaky")]))
+    report = view(results("out", doc))
+    assert [(c.status, c.problem) for c in report.cards] == [("flaky", True), ("pass", False)]
+
+
 def test_failures_come_first_then_errors_missing_measured_and_passes_last() -> None:
     doc = document(
         scene(
@@ -94,7 +100,11 @@ def test_failures_come_first_then_errors_missing_measured_and_passes_last() -> N
         ("pass", "a", "f1"),
         ("pass", "b", "f2"),
     ]
-    assert list(dict.fromkeys(c.status for c in report.shown)) == list(ORDER[:4])
+    assert list(dict.fromkeys(c.status for c in report.shown)) == [
+        s
+        for s in ORDER[:5]
+        if s != "flaky"  # none here: see the next test
+    ]
     assert len(report.passes) == 2
     assert [c.status for c in report.cards if c.problem] == [
         "fail",

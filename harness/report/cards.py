@@ -2,7 +2,7 @@
 
 A card holds only what the templates show, already formatted: nothing in a
 template recomputes a verdict.  Cards come in the order a person needs them
-(:data:`ORDER`): failures, errors, missing goldens, measured checks, then
+(:data:`ORDER`): failures, flaky frames, errors, missing goldens, measured checks, then
 passes; within a status, in the order the run produced them.  Only frames
 and checks that did not pass carry images; a pass is a name and a status.
 """
@@ -20,9 +20,9 @@ from harness.report.metric_rows import MetricRow, metric_rows
 from harness.report.panes import Images, Link, Picture, images_for
 from harness.report.sources import ResultsFile
 
-ORDER = ("fail", "error", "missing", "measured", "pass")
+ORDER = ("fail", "flaky", "error", "missing", "measured", "pass")
 #: Statuses the keyboard moves between.
-PROBLEMS = frozenset({"fail", "error", "missing"})
+PROBLEMS = frozenset({"fail", "flaky", "error", "missing"})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -200,7 +200,7 @@ def _frame_card(
         (expected, actual, file.locate(scene, evidence.get("diff"))),
         depths,
         record.get("tolerance") or {},
-        explain=status == "fail",
+        explain=status in ("fail", "flaky"),
     )
     return replace(
         card,
@@ -244,7 +244,7 @@ def _check_card(
             file.locate(scene, evidence.get("actual_depth")),
         ),
         record.get("tolerance") or {},
-        explain=status == "fail",
+        explain=status in ("fail", "flaky"),
     )
     images = replace(images, first=first, second=second)
     return replace(card, images=images, metrics=metric_rows(record))
