@@ -1,9 +1,11 @@
 """The main job: render every frame of a scene, judge it, and check what must agree.
 
-``check`` compares each frame's primary image with its golden and evaluates
-the scene's checks (:class:`~harness.checkbook.CheckBook`); ``update``
-renders the same way and, only if every frame rendered and every check held,
-swaps in the new goldens.  Both walk the scene one frame at a time.  The
+``check`` compares each frame's primary image with its golden (the goldens
+and the rule :func:`~harness.variants.choose` picks) and evaluates the
+scene's checks (:class:`~harness.checkbook.CheckBook`); ``update`` renders
+the same way, audits every frame (:mod:`harness.audit`) and, only if every
+frame rendered and passed the audit and every check held, swaps in the new
+goldens.  Both walk the scene one frame at a time.  The
 renderer is handed in (:class:`~harness.render.Renderer`): the runner never
 starts OpenGL itself.
 """
@@ -14,8 +16,10 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+from harness.audit import audit_frame, warning_notes
 from harness.checkbook import CheckBook
 from harness.compare import Metrics, Tolerance, compare, compute_metrics
+from harness.cross_backend import CrossRasterizerRule, compare_across
 from harness.errors import GoldenError
 from harness.evidence import EvidenceFolder
 from harness.explain import explain_failure
@@ -41,6 +45,7 @@ from harness.results import (
 )
 from harness.scene import Scene
 from harness.selection import Selection, needed_part
+from harness.variants import choose
 
 
 def judge_frame(
@@ -52,17 +57,26 @@ def judge_frame(
     *,
     renderer: Renderer | None = None,
     hints: Invocation = AS_INSTALLED,
+    rule: CrossRasterizerRule | None = None,
 ) -> FrameResult:
-    """The frame's primary image against its golden.
+    """The frame's primary image against its golden, by the strict rule or by ``rule``
+    (:mod:`harness.cross_backend`, for goldens another rasteriser made).
 
-    A failing or missing frame keeps its render as evidence; a failing one is
-    explained (:mod:`harness.explain`) when the ``renderer`` is at hand to
-    segment it.  ``hints`` spells the commands the result suggests.
+    A failing or missing frame keeps its render as evidence.  With the
+    ``renderer`` at hand, a failing frame is rendered once more: if the two
+    renders differ, the renderer is not deterministic and the frame is
+    ``flaky`` (still a failure) rather than a regression; and it is explained
+    (:mod:`harness.explain`) by segmenting it.  ``hints`` spells the commands
+    the result suggests.
     """
     frame = rendered.frame
     label = f"{scene.name}/{frame.name}"
     result = FrameResult(  # a failure until shown otherwise
-        scene=scene.name, frame=frame.name, status=Status.ERROR, tolerance=scene.tolerance
+        scene=scene.name,
+        frame=frame.name,
+        status=Status.ERROR,
+        tolerance=scene.tolerance,
+        cross_rule=rule,
     )
     if rendered.error:
         return replace(result, message=rendered.error)
@@ -93,16 +107,24 @@ def judge_frame(
         golden = store.load(scene.name, frame.name, scene.size)
     except GoldenError as exc:
         return replace(result, message=f"{exc}; regenerate with: {hints.command('update', label)}")
-    comparison = compare(image, golden, scene.tolerance)
+    if rule is None:
+        comparison = compare(image, golden, scene.tolerance)
+    else:
+        comparison = compare_across(image, golden, scene.tolerance, rule)
     if comparison.passed:
         return replace(result, status=Status.PASS, metrics=comparison.metrics)
     failed = kept(golden)
+    status, message = Status.FAIL, "; ".join(comparison.reasons)
     explanation = None
     if renderer is not None and primary in rendered.transforms:
+        transform = rendered.transforms[primary]
+        if not renderer.render(transform, frame.pivot, scene.size).same_pixels(image):
+            status = Status.FLAKY
+            message = f"two renders differ: the renderer is not deterministic; {message}"
         entry = manifest.frames.get(frame.name) if manifest else None
         explanation = explain_failure(
             actual=image,
-            actual_labels=renderer.segment(rendered.transforms[primary], frame.pivot, scene.size),
+            actual_labels=renderer.segment(transform, frame.pivot, scene.size),
             golden=golden,
             tolerance=scene.tolerance,
             recorded_inputs=entry.inputs if entry else None,
@@ -112,8 +134,8 @@ def judge_frame(
         )
     return replace(
         failed,
-        status=Status.FAIL,
-        message="; ".join(comparison.reasons),
+        status=status,
+        message=message,
         metrics=comparison.metrics,
         evidence=replace(failed.evidence, golden=paths.color, golden_depth=paths.depth),
         explanation=explanation,
@@ -130,18 +152,25 @@ def check_scene(
     hints: Invocation = AS_INSTALLED,
 ) -> SceneResult:
     """Judge every frame of ``scene`` against its golden and evaluate its checks."""
-    notes: list[str] = []
-    try:
-        manifest = store.manifest(scene.name)
-    except GoldenError as exc:
-        manifest = None
-        notes.append(f"{exc}; regenerate with: {hints.command('update', scene.name)}")
+    judging = choose(store, scene.name, renderer.backend)
+    notes, store, manifest = list(judging.notes), judging.store, judging.manifest
+    if judging.problem:
+        notes.append(f"{judging.problem}; regenerate with: {hints.command('update', scene.name)}")
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
     for rendered in render_frames(scene, renderer):
         frames.append(
-            judge_frame(scene, rendered, store, manifest, evidence, renderer=renderer, hints=hints)
+            judge_frame(
+                scene,
+                rendered,
+                store,
+                manifest,
+                evidence,
+                renderer=renderer,
+                hints=hints,
+                rule=judging.rule,
+            )
         )
         checks.extend(book.add(rendered))
     if manifest is not None and any(f.status == Status.FAIL for f in frames):
@@ -157,6 +186,7 @@ def check_scene(
         checks=tuple(checks),
         notes=tuple(notes),
         description=scene.description,
+        exempt=dict(scene.exempt),
     )
 
 
@@ -201,14 +231,22 @@ def update_scene(
                 message=rendered.error,
             )
             if not rendered.error:
-                image = rendered.images[rendered.frame.representations[0]]
-                change = staging.add(rendered.frame.name, image, rendered.frame.inputs())
-                metrics = None
-                if change == UpdateOutcome.CHANGED:
-                    metrics = against_old_golden(
-                        store, scene.name, rendered.frame.name, image, scene.tolerance
-                    )
-                result = replace(result, status=Status.PASS, update=change, metrics=metrics)
+                primary = rendered.frame.representations[0]
+                image = rendered.images[primary]
+                audit = audit_frame(
+                    scene, rendered.frame, rendered.transforms[primary], image, renderer
+                )
+                if audit.refused:
+                    result = replace(result, status=Status.FAIL, message=audit.refusal())
+                else:
+                    frame = rendered.frame
+                    change = staging.add(frame.name, image, frame.inputs(), audit.to_manifest())
+                    metrics = None
+                    if change == UpdateOutcome.CHANGED:
+                        metrics = against_old_golden(
+                            store, scene.name, frame.name, image, scene.tolerance
+                        )
+                    result = replace(result, status=Status.PASS, update=change, metrics=metrics)
             results.append(result)
         outcome = SceneResult(
             scene=scene.name,
@@ -216,12 +254,17 @@ def update_scene(
             frames=tuple(results),
             checks=tuple(checks),
             description=scene.description,
+            notes=warning_notes(scene),
+            exempt=dict(scene.exempt),
         )
         if outcome.failed:
             staging.discard()
-            note = "goldens not written: every frame must render and every check must hold"
+            note = (
+                "goldens not written: every frame must render, pass the audit, "
+                "and every check must hold"
+            )
             kept = tuple(replace(f, update=None) for f in results)  # nothing was added or changed
-            return replace(outcome, frames=kept, notes=(note,))
+            return replace(outcome, frames=kept, notes=(*outcome.notes, note))
         removed = staging.commit()
     except BaseException:
         staging.discard()

@@ -13,6 +13,7 @@ import pytest
 
 from harness.cli import main
 from harness.image_files import read_png, write_png
+from harness.loader import Suite
 from tests.conftest import ROOT, Project
 
 
@@ -23,11 +24,11 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
 
 
 # ---------------------------------------------------------------- list
-def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str]) -> None:
+def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str], suite: Suite) -> None:
     status, out, _ = run(capsys, "list")
     assert status == 0
-    for scene in ("spin", "euler_sweep", "slerp", "composition", "gimbal_lock", "double_cover"):
-        assert scene in out
+    listed = [line.split()[0] for line in out.splitlines()]
+    assert listed == list(suite.names)
 
 
 def test_list_shows_the_first_line_of_each_description(
@@ -61,7 +62,13 @@ def test_check_passes_on_the_committed_goldens(
     results = json.loads((tmp_path / "out" / "results.json").read_text())
     assert results["schema"] == 1
     assert results["exit_code"] == 0
-    assert results["summary"]["frames"] == {"pass": 54, "fail": 0, "missing": 0, "error": 0}
+    assert results["summary"]["frames"] == {
+        "pass": 54,
+        "fail": 0,
+        "missing": 0,
+        "error": 0,
+        "flaky": 0,
+    }
     frame = results["scenes"][1]["frames"][0]
     assert set(frame) == {
         "scene",
@@ -76,8 +83,11 @@ def test_check_passes_on_the_committed_goldens(
         "explanation",
         "accept_command",
         "inputs",
+        "cross_rule",
     }
-    assert list(frame)[-3:] == ["explanation", "accept_command", "inputs"]  # new keys last
+    assert list(frame)[-4:] == ["explanation", "accept_command", "inputs", "cross_rule"]
+    assert frame["cross_rule"] is None  # the goldens' backend renders: the strict rule
+    assert results["scenes"][1]["exempt"] == {}
     assert frame["fast_path"] is True
     assert results["provenance"]["backend"] == "osmesa"
 
@@ -550,3 +560,31 @@ def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None
     assert check["metrics"]["psnr"] is not None  # it compared the two
     assert "skimage.metrics._structural_similarity" in loaded
     assert "scipy.stats" not in loaded
+
+
+def test_deleted_goldens_are_recreated_byte_for_byte(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """The committed goldens are reproducible: deleting and updating gives the same bytes."""
+    project.copy_scene("spin")
+    committed = project.snapshot()
+    for path in (project.golden / "spin").glob("inside_0[34]*"):
+        path.unlink()  # inside_030 and inside_045, colour and depth
+    (project.golden / "spin" / "outside_090.depth.exr").unlink()
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    assert "update: 2 added, 1 changed, 45 unchanged, 0 removed" in out
+    assert project.snapshot() == committed
+
+
+def test_update_of_an_unchanged_tree_changes_no_byte(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    for script in sorted((Path(__file__).resolve().parent.parent / "scenes").glob("*.py")):
+        project.copy_scene(script.stem)
+    committed = project.snapshot()
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    assert " 0 added, 0 changed," in out
+    assert "0 removed" in out
+    assert project.snapshot() == committed

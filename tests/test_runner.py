@@ -12,18 +12,25 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
 from harness import matrices
+from harness.audit import perturbations
+from harness.cli import main
+from harness.compare import rejections
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.golden import GoldenStore, UpdateOutcome
+from harness.image import RenderedImage
 from harness.loader import LoadedScene, Suite, load_suite
-from harness.render import RenderedFrame, render_frames, shared_renderer
-from harness.results import Status
+from harness.provenance import Provenance
+from harness.render import Labels, RenderedFrame, Size, render_frames, shared_renderer
+from harness.results import RunResult, SceneResult, Status, summary_lines
 from harness.runner import check_scene, judge_frame, run_check, run_update
 from harness.scene import Scene
+from harness.types import FloatArray, Vector
 from tests.conftest import ROOT, Project
 from tests.fakes import FAKE_PROVENANCE, FakeRenderer
 
@@ -79,26 +86,35 @@ def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore)
 def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
     suite: Suite, store: GoldenStore
 ) -> None:
-    """x ↦ R(x − r) + r moves by (I − R)·δ when r moves by δ: nothing to see when R = I."""
+    """x ↦ R(x − r) + r moves by (I − R)·δ when r moves by δ: nothing to see when that is 0.
+
+    Which shifts cannot be seen is the audit's call (:func:`harness.audit.perturbations`),
+    and the committed manifests record the same; every other shift, along the three axes
+    and two random directions, fails.
+    """
     rng = np.random.default_rng(0)
-    escaped, identities = [], 0
+    escaped, blind = [], 0
     for scene_name, frame_name in all_frames(suite):
         loaded = scene_named(suite, scene_name)
         frame = loaded.scene.frame(frame_name)
         pose = frame.transforms()[frame.representations[0]]
-        if np.allclose(pose[:3, :3], np.eye(3), atol=1e-12):
-            identities += 1
-            continue
-        for _ in range(2):
-            delta = rng.normal(size=3)
-            moved = np.asarray(frame.pivot) + 0.005 * delta / np.linalg.norm(delta)
-            if (
-                judged(loaded, store, frame_name, matrices.rotation_about(pose[:3, :3], moved))
-                != Status.FAIL
-            ):
+        shifts = {k: v for k, v in perturbations(pose, frame.pivot).items() if "pivot" in k}
+        invisible = {k: v for k, v in shifts.items() if isinstance(v, str)}
+        manifest = store.manifest(scene_name)
+        assert manifest is not None
+        assert manifest.frames[frame_name].audit["insensitive"] == invisible
+        blind += len(invisible)
+        moves = [v for v in shifts.values() if not isinstance(v, str)]
+        if not invisible:  # two random directions as well
+            for _ in range(2):
+                delta = rng.normal(size=3)
+                moved = np.asarray(frame.pivot) + 0.005 * delta / np.linalg.norm(delta)
+                moves.append(matrices.rotation_about(pose[:3, :3], moved))
+        for move in moves:
+            if judged(loaded, store, frame_name, move) != Status.FAIL:
                 escaped.append(f"{scene_name}/{frame_name}")
     assert escaped == []
-    assert identities == 6  # z, x, y and xyz at 0° in euler_sweep; spin at 0° twice
+    assert blind < 3 * len(all_frames(suite))  # most frames can see most shifts
 
 
 def test_gimbal_lock_frames_render_identically_and_families_differ(
@@ -221,7 +237,7 @@ def test_update_refuses_a_new_scene_whose_check_fails(project: Project) -> None:
     (scene,) = result.scenes
     assert scene.written is False
     assert scene.notes == (
-        "goldens not written: every frame must render and every check must hold",
+        "goldens not written: every frame must render, pass the audit, and every check must hold",
     )
     assert [c.status for c in scene.checks] == [Status.FAIL]
     assert not (project.golden / "one").exists()
@@ -264,7 +280,12 @@ def test_errors_of_one_frame_do_not_stop_the_others(project: Project) -> None:
         frames[1].message == "one/zero: axis: axis must have non-zero length, got [0.0, 0.0, 0.0]"
     )
     assert frames[2].message.startswith("one/nan: ")
-    assert renderer.renders == 2 * 4  # both good frames, every representation
+    audited = sum(  # the audit's perturbed renders of the good frames (update only)
+        not isinstance(moved, str)
+        for frame in load_suite(project.scenes).scenes[0].scene.frames[::3]
+        for moved in perturbations(frame.transforms()["quaternion"], frame.pivot).values()
+    )
+    assert renderer.renders == 2 * 4 + audited  # both good frames, every representation
     assert updated.scenes[0].written is False
     checked = run_check(load_suite(project.scenes), [], store, renderer, None)
     statuses = [f.status for f in checked.scenes[0].frames]
@@ -319,3 +340,96 @@ print(sorted(m for m in ("OpenGL", "pyrender", "trimesh") if m in sys.modules))
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout == "[]\n"
+
+
+class Flickering:
+    """The real renderer, with the colour of the renders numbered in ``off`` (from 1) halved."""
+
+    def __init__(self, off: Callable[[int], bool]) -> None:
+        self.real = shared_renderer("osmesa")
+        self.backend, self.calls, self.off = self.real.backend, 0, off
+
+    @property
+    def provenance(self) -> Provenance:
+        return self.real.provenance
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        return self.real.segment(transform, pivot, size)
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        image = self.real.render(transform, pivot, size)
+        self.calls += 1
+        if not self.off(self.calls):
+            return image
+        return RenderedImage(color=np.ascontiguousarray(image.color // 2), depth=image.depth)
+
+
+def tiny_check(project: Project, renderer: Flickering) -> SceneResult:
+    project.write_scene("tiny", [40])  # renders 1-4: its representations, primary first
+    assert main(["update", *project.args()]) == 0
+    loaded = load_suite(project.scenes).scenes[0]
+    return check_scene(loaded.scene, loaded.script, GoldenStore(project.golden), renderer, None)
+
+
+def test_a_frame_whose_two_renders_differ_is_flaky_not_failed(project: Project) -> None:
+    result = tiny_check(project, Flickering(off=lambda call: call == 1))  # the re-render is 5th
+    frame = result.frames[0]
+    assert frame.status == Status.FLAKY
+    assert "two renders differ: the renderer is not deterministic" in frame.message
+    run = RunResult(command="check", scenes=(result,), provenance=None)
+    assert run.exit_code == 1
+    assert run.counts()["frames"]["flaky"] == 1
+    assert "0 failed, 1 flaky" in summary_lines(run)[0]
+
+
+def test_a_regression_that_renders_the_same_twice_is_a_failure(project: Project) -> None:
+    result = tiny_check(project, Flickering(off=lambda call: True))
+    assert result.frames[0].status == Status.FAIL
+
+
+def test_a_frame_that_passes_is_rendered_once(project: Project) -> None:
+    renderer = Flickering(off=lambda call: False)
+    assert tiny_check(project, renderer).frames[0].status == Status.PASS
+    assert renderer.calls == 4
+
+
+def noisy(image: RenderedImage, rng: np.random.Generator) -> RenderedImage:
+    """llvmpipe on another CPU: shading off by up to ±2 levels, depth by ±1e-6, at random."""
+    hit = rng.random(image.depth.shape) < 0.5
+    shade = rng.integers(-2, 3, image.color.shape) * hit[..., None]
+    color = np.clip(image.color.astype(np.int16) + shade, 0, 255).astype(np.uint8)
+    wobble = rng.uniform(-1e-6, 1e-6, image.depth.shape) * hit * (image.depth > 0)
+    return RenderedImage(color=color, depth=(image.depth + wobble).astype(np.float32))
+
+
+def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
+    suite: Suite, store: GoldenStore
+) -> None:
+    """Every frame with noise passes; with noise, every 0.1° turn about x, y and z still
+    fails.  Judged by the verdict rule (:func:`rejections`: ``check``'s verdict without
+    the SSIM that noise over the whole image makes slow), and every 8th frame through
+    ``check``'s own path as well."""
+    rng = np.random.default_rng(8)
+    renderer = shared_renderer("osmesa")
+    wrong = []
+    for index, (scene_name, frame_name) in enumerate(all_frames(suite)):
+        scene = scene_named(suite, scene_name).scene
+        frame = scene.frame(frame_name)
+        primary = frame.representations[0]
+        pose = frame.transforms()[primary]
+        image = noisy(renderer.render(pose, frame.pivot, scene.size), rng)
+        golden = store.load(scene_name, frame_name, scene.size)
+        if rejections(image, golden, scene.tolerance):
+            wrong.append(f"{scene_name}/{frame_name}: fails with noise")
+        if index % 8 == 0:
+            rendered = RenderedFrame(frame=frame, images={primary: image})
+            judged = judge_frame(scene, rendered, store, store.manifest(scene_name), None)
+            if judged.status != Status.PASS:
+                wrong.append(f"{scene_name}/{frame_name}: {judged.status} in check")
+        for axis_name, axis in list(AXES.items())[:3]:
+            turn = matrices.matrix_from_axis_angle(axis, 0.1, degrees=True)
+            turned = matrices.rotation_about(turn, frame.pivot) @ pose
+            image = noisy(renderer.render(turned, frame.pivot, scene.size), rng)
+            if not rejections(image, golden, scene.tolerance):
+                wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} passes")
+    assert wrong == []
