@@ -8,9 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from harness.audit import MARGIN_PX, MIN_COVERAGE, SHIFT, TURN_DEG, audit_frame, scene_warnings
 from harness.cli._common import add_backend_argument, add_scenes_argument, load_selected
-from harness.render import render_frames, shared_renderer
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,6 +20,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.audit import MARGIN_PX, MIN_COVERAGE, SHIFT, TURN_DEG, audit_frame, scene_warnings
+    from harness.render import render_frames, shared_renderer
+
     suite = load_selected(args.scenes, args.scenes_selected)
     renderer = shared_renderer(args.backend)
     refused = trusted = exempt = insensitive = 0

@@ -7,11 +7,14 @@ perturbations it cannot see by construction, and the scene's exemption.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from harness.cli._common import add_suite_arguments, load_selected
-from harness.errors import GoldenError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.golden import GoldenStore, Manifest
+
+if TYPE_CHECKING:
+    from harness.golden import Manifest
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -21,7 +24,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     suite = load_selected(args.scenes, [])
-    store = GoldenStore(args.golden)
     for loaded in suite.scenes:
         scene = loaded.scene
         representations = sorted({r for f in scene.frames for r in f.representations})
@@ -34,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
             + (f"  {summary}" if summary else "")
         )
         if args.frames:
-            manifest = _manifest(store, scene.name)
+            manifest = _manifest(args.golden, scene.name)
             for frame in scene.frames:
                 print(
                     f"    {frame.name:<24} {type(frame).__name__}: "
@@ -51,8 +53,12 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_FAILED if suite.failures else EXIT_OK
 
 
-def _manifest(store: GoldenStore, scene: str) -> Manifest | None:
+def _manifest(golden: Path, scene: str) -> Manifest | None:
+    """The scene's manifest; the golden store (and numpy) load only for ``--frames``."""
+    from harness.errors import GoldenError
+    from harness.golden import GoldenStore
+
     try:
-        return store.manifest(scene)
+        return GoldenStore(golden).manifest(scene)
     except GoldenError:
         return None  # `check` reports it; listing goes on
