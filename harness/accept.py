@@ -26,12 +26,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from harness import journal
 from harness.compare import Tolerance
 from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError, UsageError
 from harness.evidence import actual_files, file_sha256
 from harness.golden import GoldenStore, SceneUpdate
 from harness.image import RenderedImage
 from harness.image_files import read_exr, read_png
+from harness.lock import command_line, golden_lock
 from harness.names import check_name
 from harness.provenance import Provenance
 from harness.results import SCHEMA_VERSION, FrameResult, RunResult, SceneResult, Status
@@ -188,7 +190,15 @@ def _plan(
 
 
 def promote(accepted: Plan, store: GoldenStore) -> RunResult:
-    """Write the planned goldens, scene by scene, each scene atomically."""
+    """Write the planned goldens, scene by scene, each scene atomically, holding the golden
+    folder's lock as ``update`` does."""
+    store.root.mkdir(parents=True, exist_ok=True)
+    with golden_lock(store.root, command=command_line()):
+        journal.recover(store.root)
+        return _promote(accepted, store)
+
+
+def _promote(accepted: Plan, store: GoldenStore) -> RunResult:
     results = []
     for scene, candidates in _by_scene(accepted.candidates):
         staging = SceneUpdate(

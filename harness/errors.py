@@ -25,3 +25,20 @@ class RendererUnavailable(HarnessError):
 
 class UsageError(HarnessError):
     """The command line asks for something that cannot be done (exit status 2)."""
+
+
+class UpdateInterrupted(KeyboardInterrupt):
+    """Ctrl-C during ``update``: each scene's goldens are wholly old or wholly new."""
+
+    def __init__(self, updated: tuple[str, ...]) -> None:
+        super().__init__()
+        self.updated = updated
+
+    def state(self) -> str:
+        """What the interrupted update left, truthfully, in one line."""
+        if not self.updated:
+            return "no scene's goldens were changed"
+        return (
+            f"the goldens of {', '.join(self.updated)} are updated (each scene whole); "
+            "every other scene's are unchanged"
+        )

@@ -4,9 +4,11 @@ A failing or missing frame keeps its render whole (colour PNG and depth EXR,
 with their hashes) so that ``harness accept --from`` can promote it; a check
 keeps the colour of both images and their diff.
 
-It is never inside ``golden/``.  A folder is only ever emptied if it carries
-the marker file this module writes, so pointing ``--out`` at a folder of
-your own is refused rather than wiped.
+:func:`claim_output_folder` is the one guard for every ``--out`` (``check``'s
+and ``render``'s): the folder is never inside ``golden/`` nor holds it, and
+it is only ever emptied if it is empty or carries the marker file this
+module writes, so pointing ``--out`` at a folder of your own is refused
+rather than wiped.
 """
 
 from __future__ import annotations
@@ -26,27 +28,42 @@ from harness.results import Evidence, ImageHashes
 MARKER = ".harness-output"
 
 
+def claim_output_folder(root: Path, *, golden_root: Path) -> None:
+    """Refuse ``root`` as an output folder unless emptying it can lose nothing of value."""
+    if _inside(root, golden_root):
+        raise UsageError(
+            f"--out {root}: output is never written inside the golden folder {golden_root}"
+        )
+    if _inside(golden_root, root):
+        raise UsageError(
+            f"--out {root}: holds the golden folder {golden_root}; "
+            "output goes in a folder of its own"
+        )
+    if root.is_symlink() or (root.exists() and not root.is_dir()):
+        raise UsageError(f"--out {root}: exists and is not a folder")
+    if root.is_dir() and any(root.iterdir()) and not (root / MARKER).is_file():
+        raise UsageError(
+            f"--out {root}: folder is not empty and was not made by harness; "
+            "choose another folder or empty it"
+        )
+
+
+def reset_output_folder(root: Path) -> None:
+    """Empty the folder (:func:`claim_output_folder` said it is ours) and mark it."""
+    if root.is_dir():
+        shutil.rmtree(root)
+    root.mkdir(parents=True)
+    (root / MARKER).write_text("Written by harness; emptied on every run.\n")
+
+
 class EvidenceFolder:
     def __init__(self, root: Path, *, golden_root: Path) -> None:
-        if _inside(root, golden_root):
-            raise UsageError(
-                f"--out {root}: evidence is never written inside the golden folder {golden_root}"
-            )
-        if root.exists() and not root.is_dir():
-            raise UsageError(f"--out {root}: exists and is not a folder")
-        if root.is_dir() and any(root.iterdir()) and not (root / MARKER).exists():
-            raise UsageError(
-                f"--out {root}: folder is not empty and was not made by harness; "
-                "choose another folder or empty it"
-            )
+        claim_output_folder(root, golden_root=golden_root)
         self.root = root
 
     def reset(self) -> None:
         """Empty the folder (it is ours) and mark it."""
-        if self.root.is_dir():
-            shutil.rmtree(self.root)
-        self.root.mkdir(parents=True)
-        (self.root / MARKER).write_text("Written by harness check; emptied on every run.\n")
+        reset_output_folder(self.root)
 
     def frame(
         self,

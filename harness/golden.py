@@ -7,31 +7,47 @@
   tolerance and the provenance of the renderer that made them.
 * The fast path: when a render's pixel hashes and the golden files' hashes
   both match the manifest, the frame passes without decoding anything.
-* Goldens change only through :class:`SceneUpdate`: new files are written
-  beside the old ones under temporary names, and renamed over them only when
-  the whole scene rendered and agreed.  The manifest is replaced last.
+* The manifest is committed data, so it is read only through the schema of
+  :mod:`harness.manifest_schema`, and golden files only if they are regular
+  files under a size cap (:mod:`harness.bounded_files`).
+* Goldens change only through :class:`SceneUpdate`: the scene's new folder
+  is built complete beside the old one, and swapped in whole only when the
+  whole scene rendered and agreed (:mod:`harness.journal` holds the design).
+* Goldens depend only on the present: an update leaves the files that an
+  update into an empty folder would write.  A frame's files are kept only
+  when its pixels, its inputs and the renderer's provenance are what they
+  already record (the PNG's metadata holds inputs and provenance, so a
+  changed input rewrites that PNG even when no pixel changed); every other
+  frame is written anew, and frames named by the old manifest that the
+  scene no longer declares are removed.  Files in a scene folder that no
+  valid manifest names are the user's: kept, and reported.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
+import shutil
+from contextlib import AbstractContextManager
 from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from harness.atomic import STAGED_PATTERN, staged_path, write_text_atomically
+from harness import journal
+from harness.atomic import fsync_file
+from harness.bounded_files import FileRefused, read_bounded, sha256_bounded
 from harness.compare import Tolerance
-from harness.errors import GoldenError, ImageFileError, SceneError
+from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError
 from harness.image import RenderedImage
 from harness.image_files import read_exr, read_png, write_exr, write_png
+from harness.json_values import plain_json
+from harness.manifest_schema import SCHEMA_VERSION, ManifestInvalid, parse_manifest
 from harness.names import check_name
 from harness.provenance import Provenance
 
 MANIFEST = "manifest.json"
-MANIFEST_SCHEMA = 1
+MANIFEST_SCHEMA = SCHEMA_VERSION
 COLOR_SUFFIX = ".png"
 DEPTH_SUFFIX = ".depth.exr"
 
@@ -80,7 +96,13 @@ class Manifest:
 
 class GoldenStore:
     def __init__(self, root: Path) -> None:
+        if root.exists() and not root.is_dir():
+            raise GoldenError(f"--golden {root}: is not a folder; name a folder for the goldens")
         self.root = root
+
+    def reading(self, scene: str) -> AbstractContextManager[None]:
+        """Hold ``scene``'s folder as it is now while the block reads it (wholly old or new)."""
+        return journal.reading(self.scene_dir(scene))
 
     def scene_dir(self, scene: str) -> Path:
         try:
@@ -101,20 +123,22 @@ class GoldenStore:
     def manifest(self, scene: str) -> Manifest | None:
         """The scene's manifest, ``None`` if it has none; a corrupt one raises naming the file."""
         path = self.scene_dir(scene) / MANIFEST
-        if not path.exists():
+        if not os.path.lexists(path):
             return None
         try:
-            document = json.loads(path.read_text(encoding="utf-8"))
-            if document.get("schema") != MANIFEST_SCHEMA:
-                raise ValueError(f"schema {document.get('schema')!r}, expected {MANIFEST_SCHEMA}")
-            return Manifest(
-                scene=document["scene"],
-                tolerance=document["tolerance"],
-                provenance=document["provenance"],
-                frames={k: ManifestEntry(**v) for k, v in document["frames"].items()},
-            )
-        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            document = parse_manifest(path, scene)
+        except ManifestInvalid as exc:
             raise GoldenError(f"{path}: corrupt manifest ({exc})") from None
+        entry_keys = ManifestEntry.__dataclass_fields__
+        return Manifest(
+            scene=document["scene"],
+            tolerance=document["tolerance"],
+            provenance=document["provenance"],
+            frames={
+                name: ManifestEntry(**{k: v for k, v in entry.items() if k in entry_keys})
+                for name, entry in document["frames"].items()
+            },
+        )
 
     def fast_match(
         self, manifest: Manifest | None, scene: str, frame: str, image: RenderedImage
@@ -134,25 +158,23 @@ class GoldenStore:
     def load(self, scene: str, frame: str, size: tuple[int, int]) -> RenderedImage:
         """Decode a golden frame; any problem is a :class:`GoldenError` that names the file."""
         paths = self.paths(scene, frame)
-        try:
-            color, _ = read_png(paths.color)
-            depth = read_exr(paths.depth)
+        try:  # the header is checked against ``size`` before any pixel is decoded
+            color, _ = read_png(paths.color, size=size)
+            depth = read_exr(paths.depth, size=size)
         except ImageFileError as exc:
             raise GoldenError(str(exc)) from None
-        width, height = size
-        for path, shape in ((paths.color, color.shape[:2]), (paths.depth, depth.shape)):
-            if shape != (height, width):
-                raise GoldenError(
-                    f"{path}: golden is {shape[1]}x{shape[0]}, the scene renders {width}x{height}"
-                )
         return RenderedImage(color=color, depth=depth)
 
 
 class SceneUpdate:
-    """Stages one scene's goldens, then swaps them in all together (or not at all).
+    """Stages one scene's complete new folder, then swaps it in whole (or not at all).
 
-    With ``keep_others``, frames not staged keep their goldens and manifest
-    entries (``update SCENE/FRAME``, ``accept``); otherwise they are removed.
+    The caller holds the golden lock (:func:`harness.lock.golden_lock`) and
+    has run :func:`harness.journal.recover`.  Staged files live in a folder
+    whose name is unique to this update; nothing outside it is touched until
+    :meth:`commit`.  With ``keep_others``, frames not staged keep their
+    goldens and manifest entries (``update SCENE/FRAME``, ``accept``);
+    otherwise they are removed.
     """
 
     def __init__(
@@ -166,18 +188,23 @@ class SceneUpdate:
     ) -> None:
         self.store, self.scene, self.keep_others = store, scene, keep_others
         self.folder = store.scene_dir(scene)
+        if self.folder.is_symlink() or (self.folder.exists() and not self.folder.is_dir()):
+            raise GoldenError(
+                f"{self.folder}: is not a real folder; the harness writes no scene through "
+                "a link or over a file: move it away, then run update again"
+            )
         self.tolerance, self.provenance = tolerance, provenance
         try:
             self.old = store.manifest(scene)
         except GoldenError:
             self.old = None  # every frame is rewritten, and the manifest with them
-        self.created_folder = not self.folder.exists()
-        if not self.created_folder:  # leftovers of an update that was killed mid-way
-            for leftover in self.folder.glob(STAGED_PATTERN):
-                leftover.unlink()
+        self.token = journal.new_token()
+        self.staging = journal.staging_folder(store.root, scene, self.token)
         self.entries: dict[str, ManifestEntry] = {}
-        self.staged: list[tuple[Path, Path]] = []
         self.outcomes: dict[str, UpdateOutcome] = {}
+        self.written: set[str] = set()  # frames whose new files are in the staging folder
+        self.kept: tuple[str, ...] = ()  # names in the folder no valid manifest names
+        self._manifest_text = ""
 
     def add(
         self,
@@ -189,102 +216,201 @@ class SceneUpdate:
         """Stage ``frame`` (with what the audit found); say whether its golden is added,
         changed or unchanged."""
         paths = self.store.paths(self.scene, frame)
-        old = self.old.frames.get(frame) if self.old else None
-        if old is not None and self.store.fast_match(self.old, self.scene, frame, image):
+        inputs = plain_json(inputs, f"{self.scene}/{frame}: inputs")
+        audit = plain_json(audit, f"{self.scene}/{frame}: audit") if audit is not None else None
+        if self._unchanged(frame, image, inputs):
+            assert self.old is not None
+            old = self.old.frames[frame]
             self.entries[frame] = old if audit is None else replace(old, audit=audit)
             self.outcomes[frame] = UpdateOutcome.UNCHANGED
             return UpdateOutcome.UNCHANGED
-        self.folder.mkdir(parents=True, exist_ok=True)
-        staged_color, staged_depth = staged_path(paths.color), staged_path(paths.depth)
+        self.staging.mkdir(parents=True, exist_ok=True)
+        color, depth = self.staging / paths.color.name, self.staging / paths.depth.name
         metadata = {
             "scene": self.scene,
             "frame": frame,
             "inputs": json.dumps(inputs, sort_keys=True),
             "provenance": json.dumps(self.provenance.to_dict(), sort_keys=True),
         }
-        self.staged += [(staged_color, paths.color), (staged_depth, paths.depth)]
-        write_png(staged_color, image.color, metadata)
-        write_exr(staged_depth, image.depth)
+        write_png(color, image.color, metadata)
+        write_exr(depth, image.depth)
+        for path in (color, depth):
+            fsync_file(path)
+        self.written.add(frame)
         self.entries[frame] = ManifestEntry(
             color_sha256=image.color_sha256,
             depth_sha256=image.depth_sha256,
-            png_sha256=_written_sha256(staged_color),
-            exr_sha256=_written_sha256(staged_depth),
+            png_sha256=_written_sha256(color),
+            exr_sha256=_written_sha256(depth),
             inputs=inputs,
             audit=audit or {},
         )
-        outcome = UpdateOutcome.CHANGED if paths.color.exists() else UpdateOutcome.ADDED
+        outcome = UpdateOutcome.CHANGED if os.path.lexists(paths.color) else UpdateOutcome.ADDED
         self.outcomes[frame] = outcome
         return outcome
 
     def commit(self) -> tuple[str, ...]:
-        """Rename the staged files into place, delete goldens of frames that are gone, and
-        write the manifest last; returns the frames whose goldens were removed."""
-        for staged, final in self.staged:
-            os.replace(staged, final)
-        self.staged = []
+        """Swap the scene's new folder in, in one step; returns the frames whose goldens were
+        removed.  With nothing changed, nothing is written."""
         if self.keep_others and self.old is not None:
             self.entries = {**self.old.frames, **self.entries}
-        removed = () if self.keep_others else self._remove_stale()
+        removed = tuple(sorted(set(self.old.frames) - set(self.entries))) if self.old else ()
         manifest = Manifest(
             scene=self.scene,
             tolerance=self.tolerance.to_dict(),
-            provenance=self.provenance.to_dict()
-            if self._changed() or self.old is None
-            else self.old.provenance,
+            provenance=self.provenance.to_dict(),
             frames=self.entries,
         )
-        text, path = manifest.to_json(), self.folder / MANIFEST
-        if not path.exists() or path.read_text(encoding="utf-8") != text:
-            write_text_atomically(path, text)
+        self._manifest_text = text = manifest.to_json()
+        self.kept = self._unknown_names()
+        if not self.written and not removed and _read_text(self.folder / MANIFEST) == text:
+            self.discard()
+            return ()
+        self.staging.mkdir(parents=True, exist_ok=True)
+        for frame in set(self.entries) - self.written:  # unchanged: the same files, linked
+            paths = self.store.paths(self.scene, frame)
+            for path in (paths.color, paths.depth):
+                _link_or_copy(path, self.staging / path.name)
+        for name in self.kept:
+            _carry(self.folder / name, self.staging / name)
+        (self.staging / MANIFEST).write_text(text, encoding="utf-8")
+        fsync_file(self.staging / MANIFEST)
+        journal.swap_in(self.store.root, self.scene, self.staging, self.token)
         return removed
 
     def discard(self) -> None:
         """Remove whatever was staged; the goldens stay as they were."""
-        for staged, _ in self.staged:
-            staged.unlink(missing_ok=True)
-        self.staged = []
-        if self.created_folder and self.folder.is_dir() and not any(self.folder.iterdir()):
-            self.folder.rmdir()
+        if os.path.lexists(self.staging):
+            journal.remove_tree(self.staging)
 
-    def _changed(self) -> bool:
-        return any(o != UpdateOutcome.UNCHANGED for o in self.outcomes.values())
+    def landed(self) -> bool:
+        """Whether the new folder is in place (asked after an interrupted :meth:`commit`)."""
+        return bool(self._manifest_text) and (
+            _read_text(self.folder / MANIFEST) == self._manifest_text
+        )
 
-    def _remove_stale(self) -> tuple[str, ...]:
-        names: set[str] = set()
-        for path in self.folder.iterdir():
-            for suffix in (DEPTH_SUFFIX, COLOR_SUFFIX):
-                if path.name.endswith(suffix) and not path.name.startswith("."):
-                    frame = path.name[: -len(suffix)]
-                    if frame not in self.entries:
-                        path.unlink()
-                        names.add(frame)
-                    break
-        return tuple(sorted(names))
+    def _unchanged(self, frame: str, image: RenderedImage, inputs: Any) -> bool:
+        old = self.old.frames.get(frame) if self.old else None
+        return (
+            old is not None
+            and self.old is not None
+            and old.inputs == inputs
+            and self.old.provenance == self.provenance.to_dict()
+            and self.store.fast_match(self.old, self.scene, frame, image)
+        )
+
+    def _unknown_names(self) -> tuple[str, ...]:
+        """Entries of the scene folder that neither the old manifest nor the new one names."""
+        if not self.folder.is_dir():
+            return ()
+        ours = (
+            {MANIFEST}
+            | _frame_files(self.entries)
+            | _frame_files(self.old.frames if self.old else {})
+        )
+        return tuple(
+            sorted(
+                p.name
+                for p in self.folder.iterdir()
+                if p.name not in ours and not p.name.startswith(journal.LEGACY_STAGED)
+            )
+        )
 
 
-def remove_scene(store: GoldenStore, scene: str) -> tuple[str, ...]:
-    """Delete a whole scene's goldens (its script is gone); returns the frames removed."""
+@dataclass(frozen=True, kw_only=True)
+class SceneRemoval:
+    """What removing a scene whose script is gone did: the frames removed, the names left
+    alone (no valid manifest names them), or why nothing was removed."""
+
+    removed: tuple[str, ...] = ()
+    kept: tuple[str, ...] = ()
+    refused: str = ""
+
+
+def remove_scene(store: GoldenStore, scene: str) -> SceneRemoval:
+    """Delete a scene's goldens (its script is gone) in one step: only what its valid
+    manifest names; a link, an invalid manifest or unknown files are left alone."""
     folder = store.scene_dir(scene)
-    frames = {p.name[: -len(COLOR_SUFFIX)] for p in folder.glob(f"*{COLOR_SUFFIX}")}
-    for path in folder.iterdir():
-        if path.is_file():
-            path.unlink()
-    folder.rmdir()
-    return tuple(sorted(frames))
+    if folder.is_symlink() or not folder.is_dir():
+        return SceneRemoval(refused=f"{folder}: is not a real folder; left alone")
+    try:
+        manifest = store.manifest(scene)
+    except GoldenError as exc:
+        return SceneRemoval(refused=f"{exc}; not a scene of the harness's, left alone")
+    if manifest is None:
+        return SceneRemoval(refused=f"{folder}: has no manifest; left alone")
+    ours = {MANIFEST} | _frame_files(manifest.frames)
+    kept = tuple(
+        sorted(
+            p.name
+            for p in folder.iterdir()
+            if p.name not in ours and not p.name.startswith(journal.LEGACY_STAGED)
+        )
+    )
+    token = journal.new_token()
+    staging = None
+    if kept:
+        staging = journal.staging_folder(store.root, scene, token)
+        staging.mkdir()
+        for name in kept:
+            _carry(folder / name, staging / name)
+    journal.swap_in(store.root, scene, staging, token)
+    return SceneRemoval(removed=tuple(sorted(manifest.frames)), kept=kept)
 
 
 def golden_scenes(store: GoldenStore) -> list[str]:
-    """Scene folders under the golden root that hold a manifest."""
+    """Scene folders under the golden root that hold a manifest (harness names only)."""
     if not store.root.is_dir():
         return []
-    return sorted(p.parent.name for p in store.root.glob(f"*/{MANIFEST}"))
+    names = []
+    for path in sorted(store.root.iterdir()):
+        try:
+            check_name("scene", path.name)
+        except SceneError:
+            continue
+        if os.path.lexists(path / MANIFEST):
+            names.append(path.name)
+    return names
+
+
+def _frame_files(frames: dict[str, Any]) -> set[str]:
+    return {f"{frame}{suffix}" for frame in frames for suffix in (COLOR_SUFFIX, DEPTH_SUFFIX)}
+
+
+def _read_text(path: Path) -> str | None:
+    try:
+        return read_bounded(path).decode("utf-8")
+    except (HarnessError, UnicodeDecodeError):
+        return None
+
+
+def _link_or_copy(source: Path, target: Path) -> None:
+    """``target`` the same file as ``source``: a hard link, else a flushed copy."""
+    try:
+        os.link(source, target, follow_symlinks=False)
+    except OSError:
+        shutil.copy2(source, target, follow_symlinks=False)
+        fsync_file(target)
+
+
+def _carry(source: Path, target: Path) -> None:
+    """Bring a user's file over into the new scene folder unchanged."""
+    if source.is_symlink():
+        os.symlink(os.readlink(source), target)
+    elif source.is_file():
+        _link_or_copy(source, target)
+    else:
+        raise GoldenError(
+            f"{source}: is not a file the harness wrote, and it cannot carry it over into "
+            "the scene's new folder; move it out of the golden folder, then run update again"
+        )
 
 
 def _file_sha256(path: Path) -> str | None:
+    """The file's SHA-256; ``None`` if it is not a readable regular file under the cap."""
     try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
+        return sha256_bounded(path)
+    except (FileRefused, OSError):
         return None
 
 

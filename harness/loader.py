@@ -1,13 +1,18 @@
 """Finding and loading scene scripts (``scenes/*.py``), one failure at a time.
 
-A script that does not parse, raises, or does not assign a :class:`Scene` to
-``SCENE`` becomes a :class:`LoadFailure` naming the file and the cause; the
-other scripts still load.
+A script that does not parse, raises (anything at all while it runs,
+``SystemExit`` included: only a real Ctrl-C stops the run), forces another
+OpenGL platform, or does not assign a :class:`Scene` to ``SCENE`` becomes a
+:class:`LoadFailure` naming the file and the cause; the other scripts still
+load.  Two scripts that declare one scene name are both failures: neither
+owns the name, so nothing of that scene is checked, written or removed until
+one of them is renamed.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 import traceback
 from dataclasses import dataclass
@@ -15,6 +20,8 @@ from pathlib import Path
 
 from harness.errors import SceneError
 from harness.scene import Scene
+
+PLATFORM_VARIABLE = "PYOPENGL_PLATFORM"  # PyOpenGL reads it once, at its first import
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -27,11 +34,12 @@ class LoadedScene:
 class LoadFailure:
     script: Path
     message: str
+    scene: str = ""  # the scene name it declared, when it got that far
 
     @property
     def name(self) -> str:
-        """The script's stem: the best name a broken script has."""
-        return self.script.stem
+        """The scene it declared, else the script's stem: the best name a broken script has."""
+        return self.scene or self.script.stem
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,27 +66,31 @@ def load_suite(folder: Path) -> Suite:
     """Load every ``*.py`` in ``folder`` not starting with ``_``, sorted by file name."""
     if not folder.is_dir():
         raise SceneError(f"{folder}: scene folder not found")
-    scenes: list[LoadedScene] = []
+    loaded: list[LoadedScene] = []
     failures: list[LoadFailure] = []
     for script in sorted(folder.glob("*.py")):
         if script.name.startswith("_"):
             continue
         try:
-            scene = load_scene(script)
+            loaded.append(LoadedScene(script=script, scene=load_scene(script)))
         except SceneError as exc:
             failures.append(LoadFailure(script=script, message=str(exc)))
-            continue
-        clash = next((s for s in scenes if s.scene.name == scene.name), None)
-        if clash is not None:
+    claims: dict[str, list[Path]] = {}
+    for each in loaded:
+        claims.setdefault(each.scene.name, []).append(each.script)
+    scenes = [each for each in loaded if len(claims[each.scene.name]) == 1]
+    for each in loaded:
+        scripts = claims[each.scene.name]
+        if len(scripts) > 1:
             failures.append(
                 LoadFailure(
-                    script=script,
-                    message=f"{script}: scene name {scene.name!r} is already used by "
-                    f"{clash.script}",
+                    script=each.script,
+                    scene=each.scene.name,
+                    message=f"{each.script}: scene name {each.scene.name!r} is declared by both "
+                    f"{' and '.join(map(str, scripts))}; rename one (nothing of that scene is "
+                    "checked, written or removed until then)",
                 )
             )
-            continue
-        scenes.append(LoadedScene(script=script, scene=scene))
     return Suite(scenes=tuple(scenes), failures=tuple(failures))
 
 
@@ -96,21 +108,44 @@ def load_scene(script: Path) -> Scene:
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[module_name] = module
+    platform = os.environ.get(PLATFORM_VARIABLE)
+    modules_before = set(sys.modules)
     try:
         exec(code, module.__dict__)
     except SceneError as exc:
         raise SceneError(f"{script}: {exc}") from None
-    except Exception as exc:
+    except KeyboardInterrupt:
+        raise  # a real Ctrl-C stops the run
+    except BaseException as exc:  # SystemExit too: a script's exit is its own error
         where = _script_line(exc, script)
         raise SceneError(f"{script}{where}: raised {type(exc).__name__}: {exc}") from None
     finally:
         sys.modules.pop(module_name, None)
+        forced = os.environ.get(PLATFORM_VARIABLE)
+        if forced != platform:
+            _restore_platform(platform, imported=set(sys.modules) - modules_before)
+    if forced != platform:
+        raise SceneError(
+            f"{script}: sets {PLATFORM_VARIABLE}={forced!r}; the harness chooses the OpenGL "
+            f"platform (--backend), leave it alone"
+        )
     scene = getattr(module, "SCENE", None)
     if not isinstance(scene, Scene):
         raise SceneError(
             f"{script}: must assign a harness.scene.Scene to SCENE, found {type(scene).__name__}"
         )
     return scene
+
+
+def _restore_platform(platform: str | None, *, imported: set[str]) -> None:
+    """Put the platform back, and forget the modules the script imported under its own
+    platform (OpenGL, pyrender), so that they are imported afresh for the harness's."""
+    if platform is None:
+        os.environ.pop(PLATFORM_VARIABLE, None)
+    else:
+        os.environ[PLATFORM_VARIABLE] = platform
+    for name in imported:
+        sys.modules.pop(name, None)
 
 
 def _script_line(exc: BaseException, script: Path) -> str:

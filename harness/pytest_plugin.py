@@ -21,11 +21,12 @@ from pathlib import Path
 
 import pytest
 
-from harness.backend import BACKENDS, default_backend
+from harness.backend import BACKENDS, default_backend, select_backend
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
 from harness.invocation import Invocation
 from harness.loader import Suite, load_suite
+from harness.oneline import one_line
 from harness.render import shared_renderer
 from harness.results import FAILING, CheckResult, FrameResult, SceneResult
 from harness.runner import check_scene
@@ -68,7 +69,7 @@ class FrameOutcome:
         lines = [self.error] if self.error else []
         results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
         lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
-        return lines
+        return [one_line(line) for line in lines]
 
     def assert_ok(self) -> None:
         __tracebackhide__ = True
@@ -83,6 +84,7 @@ _SUITE = pytest.StashKey[Suite]()
 def _suite(config: pytest.Config) -> Suite:
     """The scene scripts, loaded once per pytest run (at collection) and reused."""
     if _SUITE not in config.stash:
+        select_backend(_setting(config, "harness_backend"))  # before any script imports OpenGL
         config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"))
     return config.stash[_SUITE]
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
@@ -38,6 +39,7 @@ if TYPE_CHECKING:
 Size = tuple[int, int]  # (width, height)
 Labels = NDArray[np.uint8]  # (H, W): which object each pixel shows
 BACKGROUND, CUBE, MARKER = 0, 1, 2
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class Renderer(Protocol):
@@ -157,14 +159,20 @@ def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
     """Each frame rendered from every representation, or the reason it could not be.
 
     Anything wrong with a frame's inputs (NaN, a zero axis, a value of the
-    wrong type) is that frame's error; its neighbours still render.
+    wrong type, a number so large that numpy warns of overflow, a transform
+    beyond float32, which is what OpenGL is given) is that frame's error;
+    its neighbours still render.
     """
     for frame in scene.frames:
         try:
-            transforms = frame.transforms()
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)  # overflow is the frame's error
+                transforms = frame.transforms()
             for name, transform in transforms.items():
-                if not np.all(np.isfinite(transform)):
-                    raise ValueError(f"representation {name!r} gives a non-finite transform")
+                if not np.all(np.abs(transform) <= _FLOAT32_MAX):  # NaN fails this too
+                    raise ValueError(
+                        f"representation {name!r} gives a transform that is not finite in float32"
+                    )
         except Exception as exc:  # the inputs are the script's: any failure is the frame's
             yield RenderedFrame(
                 frame=frame, images={}, error=f"{scene.name}/{frame.name}: {_reason(exc)}"

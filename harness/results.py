@@ -230,7 +230,9 @@ class SceneResult:
     For ``update``, ``written`` says whether the scene's goldens were swapped in,
     and ``removed`` names the frames whose goldens were deleted.  ``description``
     is the scene's own (:attr:`harness.scene.Scene.description`), "" when the
-    script did not load.
+    script did not load.  ``declared`` is how many frames the run was to judge:
+    a scene with fewer frames judged has failed, whatever the frames judged
+    say (no pass by omission).
     """
 
     scene: str
@@ -243,11 +245,13 @@ class SceneResult:
     notes: tuple[str, ...] = ()
     description: str = ""
     exempt: dict[str, str] = field(default_factory=dict)  # frames the audit excuses, and why
+    declared: int = 0
 
     @property
     def failed(self) -> bool:
         statuses = [f.status for f in self.frames] + [c.status for c in self.checks]
-        return bool(self.error) or any(status in FAILING for status in statuses)
+        short = len(self.frames) < self.declared
+        return bool(self.error) or short or any(status in FAILING for status in statuses)
 
     @property
     def updated(self) -> UpdateCounts | None:

@@ -7,7 +7,11 @@ the same way, audits every frame (:mod:`harness.audit`) and, only if every
 frame rendered and passed the audit and every check held, swaps in the new
 goldens.  Both walk the scene one frame at a time.  The
 renderer is handed in (:class:`~harness.render.Renderer`): the runner never
-starts OpenGL itself.
+starts OpenGL itself.  ``update`` holds the golden folder's lock
+(:mod:`harness.lock`) and first finishes what killed updates left
+(:func:`harness.journal.recover`); ``check`` judges each scene holding its
+folder as it was when the scene began (:meth:`GoldenStore.reading`), so an
+update running beside it is seen wholly or not at all.
 """
 
 from __future__ import annotations
@@ -15,12 +19,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
+from harness import journal
 from harness.audit import audit_frame, warning_notes
 from harness.checkbook import CheckBook
 from harness.compare import Metrics, Tolerance, compare, compute_metrics
 from harness.cross_backend import CrossRasterizerRule, compare_across
-from harness.errors import GoldenError
+from harness.errors import GoldenError, HarnessError, UpdateInterrupted
 from harness.evidence import EvidenceFolder
 from harness.explain import explain_failure
 from harness.golden import (
@@ -34,6 +40,7 @@ from harness.golden import (
 from harness.image import RenderedImage
 from harness.invocation import AS_INSTALLED, Invocation
 from harness.loader import LoadedScene, LoadFailure, Suite
+from harness.lock import command_line, golden_lock
 from harness.provenance import Provenance
 from harness.render import RenderedFrame, Renderer, render_frames
 from harness.results import (
@@ -58,6 +65,7 @@ def judge_frame(
     renderer: Renderer | None = None,
     hints: Invocation = AS_INSTALLED,
     rule: CrossRasterizerRule | None = None,
+    verify: bool = False,
 ) -> FrameResult:
     """The frame's primary image against its golden, by the strict rule or by ``rule``
     (:mod:`harness.cross_backend`, for goldens another rasteriser made).
@@ -67,7 +75,8 @@ def judge_frame(
     renders differ, the renderer is not deterministic and the frame is
     ``flaky`` (still a failure) rather than a regression; and it is explained
     (:mod:`harness.explain`) by segmenting it.  ``hints`` spells the commands
-    the result suggests.
+    the result suggests.  With ``verify`` the golden is decoded and compared
+    even when the hashes match the manifest.
     """
     frame = rendered.frame
     label = f"{scene.name}/{frame.name}"
@@ -82,7 +91,7 @@ def judge_frame(
         return replace(result, message=rendered.error)
     primary = frame.representations[0]
     image = rendered.images[primary]
-    if store.fast_match(manifest, scene.name, frame.name, image):
+    if not verify and store.fast_match(manifest, scene.name, frame.name, image):
         return replace(result, status=Status.PASS, fast_path=True)
 
     def kept(golden: RenderedImage | None) -> FrameResult:
@@ -150,12 +159,27 @@ def check_scene(
     evidence: EvidenceFolder | None,
     *,
     hints: Invocation = AS_INSTALLED,
+    verify: bool = False,
 ) -> SceneResult:
     """Judge every frame of ``scene`` against its golden and evaluate its checks."""
+    with store.reading(scene.name):
+        return _check_scene(scene, script, store, renderer, evidence, hints, verify)
+
+
+def _check_scene(
+    scene: Scene,
+    script: Path,
+    store: GoldenStore,
+    renderer: Renderer,
+    evidence: EvidenceFolder | None,
+    hints: Invocation,
+    verify: bool,
+) -> SceneResult:
     judging = choose(store, scene.name, renderer.backend)
     notes, store, manifest = list(judging.notes), judging.store, judging.manifest
-    if judging.problem:
-        notes.append(f"{judging.problem}; regenerate with: {hints.command('update', scene.name)}")
+    error = ""
+    if judging.problem:  # the scene's error; its frames are still judged, decoded
+        error = f"{judging.problem}; regenerate with: {hints.command('update', scene.name)}"
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
@@ -170,6 +194,7 @@ def check_scene(
                 renderer=renderer,
                 hints=hints,
                 rule=judging.rule,
+                verify=verify,
             )
         )
         checks.extend(book.add(rendered))
@@ -184,9 +209,11 @@ def check_scene(
         script=str(script),
         frames=tuple(frames),
         checks=tuple(checks),
+        error=error,
         notes=tuple(notes),
         description=scene.description,
         exempt=dict(scene.exempt),
+        declared=len(scene.frames),
     )
 
 
@@ -210,11 +237,18 @@ def update_scene(
     With ``frames``, only those frames' goldens are written; the frames their
     checks need are rendered too, and every other golden stays as it is.
     A changed frame's metrics are measured against the golden it replaces.
+    A problem with the scene's golden folder, or with one frame's files, is
+    the scene's or the frame's error; the scene's goldens are then left as
+    they were.  An interrupt raises :class:`UpdateInterrupted` naming this
+    scene if its new goldens had landed.
     """
     rendered_scene = scene if frames is None else needed_part(scene, frames)
-    staging = SceneUpdate(
-        store, scene.name, scene.tolerance, renderer.provenance, keep_others=frames is not None
-    )
+    try:
+        staging = SceneUpdate(
+            store, scene.name, scene.tolerance, renderer.provenance, keep_others=frames is not None
+        )
+    except HarnessError as exc:
+        return SceneResult(scene=scene.name, script=str(script), error=str(exc))
     results: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(rendered_scene, None)
@@ -239,14 +273,7 @@ def update_scene(
                 if audit.refused:
                     result = replace(result, status=Status.FAIL, message=audit.refusal())
                 else:
-                    frame = rendered.frame
-                    change = staging.add(frame.name, image, frame.inputs(), audit.to_manifest())
-                    metrics = None
-                    if change == UpdateOutcome.CHANGED:
-                        metrics = against_old_golden(
-                            store, scene.name, frame.name, image, scene.tolerance
-                        )
-                    result = replace(result, status=Status.PASS, update=change, metrics=metrics)
+                    result = _stage(staging, rendered, image, audit.to_manifest(), result, store)
             results.append(result)
         outcome = SceneResult(
             scene=scene.name,
@@ -256,6 +283,7 @@ def update_scene(
             description=scene.description,
             notes=warning_notes(scene),
             exempt=dict(scene.exempt),
+            declared=len(rendered_scene.frames) if frames is None else len(frames),
         )
         if outcome.failed:
             staging.discard()
@@ -265,11 +293,46 @@ def update_scene(
             )
             kept = tuple(replace(f, update=None) for f in results)  # nothing was added or changed
             return replace(outcome, frames=kept, notes=(*outcome.notes, note))
-        removed = staging.commit()
+        try:
+            removed = staging.commit()
+        except HarnessError as exc:
+            staging.discard()
+            return replace(outcome, error=f"goldens not written: {exc}")
+    except KeyboardInterrupt:
+        landed = staging.landed()
+        staging.discard()
+        raise UpdateInterrupted((scene.name,) if landed else ()) from None
     except BaseException:
         staging.discard()
         raise
+    if staging.kept:
+        note = f"left alone, not named by a manifest: {', '.join(staging.kept)}"
+        outcome = replace(outcome, notes=(*outcome.notes, note))
     return replace(outcome, written=True, removed=removed)
+
+
+def _stage(
+    staging: SceneUpdate,
+    rendered: RenderedFrame,
+    image: RenderedImage,
+    audit: dict[str, Any],
+    result: FrameResult,
+    store: GoldenStore,
+) -> FrameResult:
+    """Stage one rendered frame; a problem with its inputs or its files is its error."""
+    frame = rendered.frame
+    try:
+        inputs = frame.inputs()
+    except Exception as exc:  # the inputs are the script's: its frame's error
+        return replace(result, message=f"{result.label}: inputs: {exc!r}")
+    try:
+        change = staging.add(frame.name, image, inputs, audit)
+    except HarnessError as exc:
+        return replace(result, message=f"{result.label}: {exc}")
+    metrics = None
+    if change == UpdateOutcome.CHANGED:
+        metrics = against_old_golden(store, result.scene, frame.name, image, result.tolerance)
+    return replace(result, status=Status.PASS, update=change, metrics=metrics)
 
 
 def against_old_golden(
@@ -291,12 +354,15 @@ def run_check(
     evidence: EvidenceFolder | None,
     *,
     hints: Invocation = AS_INSTALLED,
+    verify: bool = False,
 ) -> RunResult:
     """``check`` of the scenes named (all when ``names`` is empty)."""
     results = _run(
         suite,
         names,
-        lambda s: check_scene(s.scene, s.script, store, renderer, evidence, hints=hints),
+        lambda s: check_scene(
+            s.scene, s.script, store, renderer, evidence, hints=hints, verify=verify
+        ),
     )
     return RunResult(
         command="check", scenes=results, provenance=_provenance(suite, names, renderer)
@@ -314,26 +380,72 @@ def run_update(
     """``update`` of the scenes named; a full update also removes goldens of scenes now gone.
 
     ``selection`` narrows a scene to the frames it names (``update SCENE/FRAME``).
+    One update at a time holds the golden folder; what killed updates left
+    is finished or removed first.  Ctrl-C raises :class:`UpdateInterrupted`
+    naming the scenes whose new goldens are in place.
     """
 
     def update(loaded: LoadedScene) -> SceneResult:
         frames = selection.named(loaded.scene.name) if selection else None
         return update_scene(loaded.scene, loaded.script, store, renderer, frames=frames)
 
-    results = _run(suite, names, update)
-    if not names and not suite.failures:
-        for orphan in sorted(set(golden_scenes(store)) - set(suite.names)):
-            results += (
-                SceneResult(
-                    scene=orphan,
-                    script="",
-                    written=True,
-                    removed=remove_scene(store, orphan),
-                    notes=("scene script is gone; its goldens were removed",),
-                ),
-            )
+    created = not store.root.exists()
+    store.root.mkdir(parents=True, exist_ok=True)
+    try:
+        with golden_lock(store.root, command=command_line()):
+            done = journal.recover(store.root)
+            results = _update_all(suite, names, store, update)
+    finally:
+        if created and not any(store.root.iterdir()):
+            store.root.rmdir()  # nothing was written: leave no empty golden folder behind
+    if done and results:
+        results[0] = replace(results[0], notes=(*results[0].notes, *done))
     return RunResult(
-        command="update", scenes=results, provenance=_provenance(suite, names, renderer)
+        command="update", scenes=tuple(results), provenance=_provenance(suite, names, renderer)
+    )
+
+
+def _update_all(
+    suite: Suite,
+    names: list[str],
+    store: GoldenStore,
+    update: Callable[[LoadedScene], SceneResult],
+) -> list[SceneResult]:
+    """Every selected scene updated, then (on a full update) orphans removed; an interrupt
+    says which scenes' new goldens are in place."""
+    results: list[SceneResult] = []
+    try:
+        results.extend(_failure(f) for f in suite.failures if not names or f.name in names)
+        for loaded in _selected(suite, names):  # one at a time: an interrupt knows what landed
+            results.append(update(loaded))
+        if not names and not suite.failures:
+            orphans = sorted(set(golden_scenes(store)) - set(suite.names))
+            results += [_remove_orphan(store, orphan) for orphan in orphans]
+    except UpdateInterrupted as exc:
+        raise UpdateInterrupted(_written(results) + exc.updated) from None
+    except KeyboardInterrupt:
+        raise UpdateInterrupted(_written(results)) from None
+    return results
+
+
+def _written(results: list[SceneResult]) -> tuple[str, ...]:
+    return tuple(r.scene for r in results if r.written)
+
+
+def _remove_orphan(store: GoldenStore, orphan: str) -> SceneResult:
+    try:
+        removal = remove_scene(store, orphan)
+    except KeyboardInterrupt:
+        gone = not store.scene_dir(orphan).exists()
+        raise UpdateInterrupted((f"{orphan} (removed)",) if gone else ()) from None
+    if removal.refused:
+        note = f"scene script is gone; {removal.refused}"
+        return SceneResult(scene=orphan, script="", notes=(note,))
+    notes = ["scene script is gone; its goldens were removed"]
+    if removal.kept:
+        notes.append(f"left alone, not named by its manifest: {', '.join(removal.kept)}")
+    return SceneResult(
+        scene=orphan, script="", written=True, removed=removal.removed, notes=tuple(notes)
     )
 
 

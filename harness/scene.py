@@ -45,6 +45,7 @@ __all__ = [
 ]
 
 DEFAULT_SIZE = (256, 256)
+MIN_SIDE, MAX_SIDE = 16, 4096  # pixels; OpenGL guarantees no more, and goldens stay small
 
 
 class Expect(StrEnum):
@@ -139,9 +140,10 @@ class Scene:
                 raise SceneError(f"scene {self.name!r}: frame {frame.name!r} is declared twice")
             seen.add(frame.name)
         width, height = self.size
-        if not (isinstance(width, int) and isinstance(height, int) and min(width, height) >= 16):
+        if not all(isinstance(n, int) and MIN_SIDE <= n <= MAX_SIDE for n in (width, height)):
             raise SceneError(
-                f"scene {self.name!r}: size must be two integers >= 16, got {self.size!r}"
+                f"scene {self.name!r}: size must be two integers from {MIN_SIDE} to {MAX_SIDE}, "
+                f"got {self.size!r}"
             )
         self._check_exemptions(seen)
         checks = every_representation_agrees(self.frames) if self.checks is None else self.checks

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from harness import journal
 from harness.compare import Tolerance
 from harness.errors import GoldenError
 from harness.golden import MANIFEST, GoldenStore, SceneUpdate, UpdateOutcome
@@ -131,9 +132,11 @@ def test_discard_leaves_the_old_goldens_untouched(tmp_path: Path) -> None:
     update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
     update.add("a", image(9), {})
     update.add("new", image(10), {})
-    assert any(p.name.startswith(".staged-") for p in (tmp_path / "scene").iterdir())
+    assert {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".harness-staged-scene-")]
     update.discard()
     assert {p.name: p.read_bytes() for p in (tmp_path / "scene").iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scene"]
 
 
 def test_keep_others_leaves_frames_not_staged_as_they_were(tmp_path: Path) -> None:
@@ -156,15 +159,58 @@ def test_keep_others_leaves_frames_not_staged_as_they_were(tmp_path: Path) -> No
     assert manifest.frames["b"].color_sha256 == image(3).color_sha256
 
 
-def test_a_manifest_write_killed_mid_way_is_cleaned_up_by_the_next_update(tmp_path: Path) -> None:
+def test_a_manifest_write_killed_mid_way_is_cleaned_up_by_the_next_update(
+    tmp_path: Path,
+) -> None:
     store = GoldenStore(tmp_path)
     write(store, {"a": 1})
     leftover = tmp_path / "scene" / f".staged-{MANIFEST}"  # what write_text_atomically leaves
     leftover.write_text("{half a manifest", encoding="utf-8")
-    SceneUpdate(store, "scene", Tolerance(), PROVENANCE).discard()
+    journal.recover(tmp_path)  # what every update does first, holding the lock
     assert not leftover.exists()
     assert sorted(p.name for p in (tmp_path / "scene").iterdir()) == [
         "a.depth.exr",
         "a.png",
         MANIFEST,
     ]
+
+
+def test_an_update_over_old_goldens_writes_what_an_update_into_nothing_writes(
+    tmp_path: Path,
+) -> None:
+    """Goldens depend only on the present: same pixels with changed inputs (a pivot moved
+    where it does not show) still leave the files an update into an empty folder leaves."""
+    old, fresh = GoldenStore(tmp_path / "old"), GoldenStore(tmp_path / "fresh")
+    present: dict[str, tuple[dict[str, object], int]] = {
+        "a": ({"pivot": 0.21}, 1),
+        "b": ({"pivot": 0.0}, 2),
+    }
+
+    def update(store: GoldenStore, frames: dict[str, tuple[dict[str, object], int]]) -> None:
+        staging = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
+        for name, (inputs, seed) in frames.items():
+            staging.add(name, image(seed), inputs)
+        staging.commit()
+
+    update(old, {**present, "a": ({"pivot": 0.2}, 1)})
+    update(old, present)
+    update(fresh, present)
+
+    def files(store: GoldenStore) -> dict[str, bytes]:
+        return {p.name: p.read_bytes() for p in sorted((store.root / "scene").iterdir())}
+
+    def without_exr_hashes(text: bytes) -> dict[str, object]:
+        document = json.loads(text)
+        for entry in document["frames"].values():
+            entry.pop("exr_sha256")  # OpenImageIO stamps the time into EXR headers (issue #8)
+        return dict(document)
+
+    got, expected = files(old), files(fresh)
+    assert sorted(got) == sorted(expected)
+    for name in got:
+        if name.endswith(".png"):
+            assert got[name] == expected[name], f"{name}: not the bytes of a fresh update"
+    assert without_exr_hashes(got[MANIFEST]) == without_exr_hashes(expected[MANIFEST])
+    for frame in present:
+        assert old.load("scene", frame, (8, 8)).same_pixels(fresh.load("scene", frame, (8, 8)))
+    assert old.manifest("scene").frames["a"].inputs == {"pivot": 0.21}  # type: ignore[union-attr]

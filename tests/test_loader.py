@@ -69,12 +69,46 @@ def test_a_suite_finds_a_scene_or_its_load_failure_by_name(project: Project) -> 
     assert suite.failure("nowhere") is None
 
 
-def test_two_scripts_cannot_claim_one_name(project: Project) -> None:
+def test_two_scripts_claiming_one_name_are_both_errors(project: Project) -> None:
     project.write_scene("twin", file="first")
     project.write_scene("twin", file="second")
+    project.write_scene("other")
     suite = load_suite(project.scenes)
-    assert suite.names == ["twin"]
-    assert "already used by" in suite.failures[0].message
+    assert suite.names == ["other"]
+    assert sorted(f.script.name for f in suite.failures) == ["first.py", "second.py"]
+    assert all("'twin' is declared by both" in f.message for f in suite.failures)
+    assert {f.name for f in suite.failures} == {"twin"}  # known by the name both claim
+    assert suite.failure("twin") is not None
+
+
+@pytest.mark.parametrize(
+    ("source", "message"),
+    [
+        ("import sys\nsys.exit(0)\n", r"bad\.py:2: raised SystemExit: 0"),
+        ("raise SystemExit(3)\n", r"bad\.py:1: raised SystemExit: 3"),
+        ("raise GeneratorExit('x')\n", r"bad\.py:1: raised GeneratorExit: x"),
+    ],
+)
+def test_a_script_that_exits_is_its_own_error(project: Project, source: str, message: str) -> None:
+    path = project.write_script("bad", source)
+    with pytest.raises(SceneError, match=message):
+        load_scene(path)
+
+
+def test_a_real_ctrl_c_while_loading_still_stops_the_run(project: Project) -> None:
+    path = project.write_script("bad", "raise KeyboardInterrupt\n")
+    with pytest.raises(KeyboardInterrupt):
+        load_scene(path)
+
+
+def test_a_script_that_forces_another_opengl_platform_is_its_error(project: Project) -> None:
+    import os
+
+    before = os.environ.get("PYOPENGL_PLATFORM")
+    path = project.write_script("bad", "import os\nos.environ['PYOPENGL_PLATFORM'] = 'glx'\n")
+    with pytest.raises(SceneError, match=r"bad\.py: sets PYOPENGL_PLATFORM"):
+        load_scene(path)
+    assert os.environ.get("PYOPENGL_PLATFORM") == before
 
 
 def test_missing_folder(tmp_path: Path) -> None:

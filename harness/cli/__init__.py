@@ -29,9 +29,10 @@ from harness.cli import (
     report_cmd,
     update_cmd,
 )
-from harness.errors import HarnessError
+from harness.errors import HarnessError, UpdateInterrupted
 from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
 from harness.invocation import program_as_invoked
+from harness.oneline import one_line
 
 COMMANDS = {
     "list": list_cmd,
@@ -81,20 +82,23 @@ def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> in
         status: int = args.handler(args)
         return status
     except HarnessError as exc:
-        print(f"harness {args.command}: {exc}", file=sys.stderr)
+        print(one_line(f"harness {args.command}: {exc}"), file=sys.stderr)
         return EXIT_UNUSABLE
     except BrokenPipeError:  # e.g. `harness check | head`: the reader left
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keep the interpreter from re-raising
         return EXIT_FAILED
-    except KeyboardInterrupt:
-        print(f"harness {args.command}: interrupted; goldens are unchanged", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # update says what it left; nothing else writes goldens
+        state = exc.state() if isinstance(exc, UpdateInterrupted) else "goldens are unchanged"
+        print(one_line(f"harness {args.command}: interrupted; {state}"), file=sys.stderr)
         return EXIT_UNUSABLE
-    except Exception as exc:
+    except (Exception, SystemExit) as exc:  # an exit from inside a command is never a pass
         if args.debug:
             raise
         print(
-            f"harness {args.command}: internal error: {type(exc).__name__}: {exc} "
-            "(run with --debug for the traceback)",
+            one_line(
+                f"harness {args.command}: internal error: {type(exc).__name__}: {exc} "
+                "(run with --debug for the traceback)"
+            ),
             file=sys.stderr,
         )
         return EXIT_UNUSABLE

@@ -6,9 +6,10 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from harness.backend import BACKENDS, default_backend
+from harness.backend import BACKENDS, default_backend, select_backend
 from harness.errors import UsageError
 from harness.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
+from harness.oneline import one_line
 
 if TYPE_CHECKING:
     from harness.loader import LoadedScene, Suite
@@ -27,14 +28,16 @@ def add_scenes_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
     add_scenes_argument(parser)
-    parser.add_argument(
-        "--golden",
-        type=Path,
-        default=DEFAULT_GOLDEN,
-        metavar="DIR",
-        help="golden images (default: golden)",
-    )
+    add_golden_argument(parser)
     add_backend_argument(parser)
+
+
+def add_golden_argument(
+    parser: argparse.ArgumentParser, help_text: str = "golden images (default: golden)"
+) -> None:
+    parser.add_argument(
+        "--golden", type=Path, default=DEFAULT_GOLDEN, metavar="DIR", help=help_text
+    )
 
 
 def add_backend_argument(parser: argparse.ArgumentParser) -> None:
@@ -46,8 +49,14 @@ def add_backend_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def load_selected(scenes_dir: Path, names: list[str]) -> Suite:
-    """Load the suite; unknown names, or no scenes at all, are usage errors."""
+def load_selected(scenes_dir: Path, names: list[str], backend: str | None = None) -> Suite:
+    """Load the suite; unknown names, or no scenes at all, are usage errors.
+
+    The OpenGL platform of ``backend`` is chosen first, so that a script that
+    imports OpenGL gets the one the harness renders with.
+    """
+    if backend is not None:
+        select_backend(backend)
     from harness.loader import load_suite
 
     suite = load_suite(scenes_dir)
@@ -76,15 +85,15 @@ def print_report(run: RunResult) -> None:
 
     for scene in run.scenes:
         if scene.error:
-            print(f"ERROR   {scene.scene}: {scene.error}")
+            print(one_line(f"ERROR   {scene.scene}: {scene.error}"))
         for frame in scene.frames:
             if frame.status in FAILING:
-                print(frame.line())
+                print(one_line(frame.line()))
         for check in scene.checks:
             if check.status in FAILING or check.status == Status.MEASURED:
-                print(check.line())
+                print(one_line(check.line()))
         for note in scene.notes:
-            print(f"NOTE    {scene.scene}: {note}")
+            print(one_line(f"NOTE    {scene.scene}: {note}"))
 
 
 def invocation(args: argparse.Namespace) -> Invocation:

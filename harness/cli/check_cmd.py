@@ -21,6 +21,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="evidence and results.json (default: harness-out; emptied on every run)",
     )
+    parser.add_argument(
+        "--verify",
+        action="store_true",
+        help="decode and compare every golden even when its hashes match the manifest "
+        "(the fast path trusts the manifest)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -31,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.results import summary_lines, write_results
     from harness.runner import run_check
 
-    suite = load_selected(args.scenes, args.scenes_selected)
+    suite = load_selected(args.scenes, args.scenes_selected, args.backend)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
     result = run_check(
@@ -41,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
         shared_renderer(args.backend),
         evidence,
         hints=replace(invocation(args), out=args.out),
+        verify=args.verify,
     )
     results_path = args.out / "results.json"
     write_results(result, results_path)

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from harness.cli._common import add_suite_arguments, load_selected
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
+from harness.oneline import one_line
 
 if TYPE_CHECKING:
     from harness.golden import Manifest
@@ -23,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    suite = load_selected(args.scenes, [])
+    suite = load_selected(args.scenes, [], args.backend)
     for loaded in suite.scenes:
         scene = loaded.scene
         representations = sorted({r for f in scene.frames for r in f.representations})
@@ -49,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
                 if frame.name in scene.exempt:
                     print(f"        exempt: {scene.exempt[frame.name]}")
     for failure in suite.failures:
-        print(f"{failure.name:<14} ERROR  {failure.message}")
+        print(one_line(f"{failure.name:<14} ERROR  {failure.message}"))
     return EXIT_FAILED if suite.failures else EXIT_OK
 
 

@@ -7,20 +7,26 @@ from pathlib import Path
 
 from harness.cli._common import (
     add_backend_argument,
+    add_golden_argument,
     add_scenes_argument,
     find_scene,
     load_selected,
 )
-from harness.errors import UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
+from harness.oneline import one_line
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scene", metavar="SCENE")
     parser.add_argument(
-        "--out", type=Path, required=True, metavar="DIR", help="folder for the PNG files"
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="folder for the PNG files: a new or empty one, or one render made (it is emptied)",
     )
     add_scenes_argument(parser)
+    add_golden_argument(parser, help_text="golden images, never written into (default: golden)")
     parser.add_argument(
         "--all-representations",
         action="store_true",
@@ -30,17 +36,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.evidence import claim_output_folder, reset_output_folder
     from harness.image_files import write_png
     from harness.render import render_frames, shared_renderer
 
-    loaded = find_scene(load_selected(args.scenes, [args.scene]), args.scene)
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"--out {args.out}: exists and is not a folder")
-    args.out.mkdir(parents=True, exist_ok=True)
+    loaded = find_scene(load_selected(args.scenes, [args.scene], args.backend), args.scene)
+    claim_output_folder(args.out, golden_root=args.golden)
+    reset_output_folder(args.out)
     errors = written = 0
     for rendered in render_frames(loaded.scene, shared_renderer(args.backend)):
         if rendered.error:
-            print(f"ERROR   {rendered.error}")
+            print(one_line(f"ERROR   {rendered.error}"))
             errors += 1
             continue
         primary = rendered.frame.representations[0]

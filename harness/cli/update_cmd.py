@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.variants import variant_store
 
     selection = Selection.parse(args.scenes_selected)
-    suite = load_selected(args.scenes, selection.scenes)
+    suite = load_selected(args.scenes, selection.scenes, args.backend)
     for loaded in suite.scenes:
         selection.check_frames_exist(loaded.scene.name, [f.name for f in loaded.scene.frames])
     store = GoldenStore(args.golden)
