@@ -302,7 +302,7 @@ def test_a_manifest_against_the_schema_is_its_scenes_error_and_update_repairs_it
     assert status == 1
     assert err == ""
     assert "corrupt manifest" in out
-    assert "run `harness update tiny`" in out
+    assert "regenerate with: harness update tiny " in out
     assert "6 frames" in out
     assert main(["update", *project.args()]) == 0
     capsys.readouterr()
@@ -442,7 +442,7 @@ def test_every_error_is_one_line_even_from_libpng_and_odd_names(
     assert status == 1
     assert err == ""  # nothing from libpng on the terminal
     lines = out.splitlines()
-    assert len(lines) == 4, out  # two errors, the summary, the results path
+    assert len(lines) == 5, out  # two errors, the summary, the results and report paths
     assert "\x1b" not in out
     png_line = next(line for line in lines if "tiny/a040" in line)
     assert "corrupt or truncated: PNG read error" in png_line
