@@ -348,13 +348,17 @@ def remove_scene(store: GoldenStore, scene: str) -> SceneRemoval:
         )
     )
     token = journal.new_token()
-    staging = None
-    if kept:
-        staging = journal.staging_folder(store.root, scene, token)
-        staging.mkdir()
-        for name in kept:
-            _carry(folder / name, staging / name)
-    journal.swap_in(store.root, scene, staging, token)
+    staging = journal.staging_folder(store.root, scene, token) if kept else None
+    try:
+        if staging is not None:
+            staging.mkdir()
+            for name in kept:
+                _carry(folder / name, staging / name)
+        journal.swap_in(store.root, scene, staging, token)
+    except GoldenError as exc:
+        if staging is not None:
+            journal.remove_tree(staging)
+        return SceneRemoval(refused=f"{exc}; left alone")
     return SceneRemoval(removed=tuple(sorted(manifest.frames)), kept=kept)
 
 
@@ -389,8 +393,11 @@ def _link_or_copy(source: Path, target: Path) -> None:
     try:
         os.link(source, target, follow_symlinks=False)
     except OSError:
-        shutil.copy2(source, target, follow_symlinks=False)
-        fsync_file(target)
+        try:
+            shutil.copy2(source, target, follow_symlinks=False)
+            fsync_file(target)
+        except OSError as exc:
+            raise GoldenError(f"{source}: cannot be kept: {exc.strerror or exc}") from None
 
 
 def _carry(source: Path, target: Path) -> None:

@@ -471,3 +471,28 @@ def test_a_script_importing_opengl_in_a_fresh_process_gets_the_harness_platform(
     )
     assert checked.returncode == 0, checked.stdout + checked.stderr
     assert "3 frames: 3 passed" in checked.stdout
+
+
+def test_a_folder_of_someone_elses_inside_a_scene_stops_only_that_scene(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_scene("tiny")
+    project.write_scene("other")
+    assert main(["update", *project.args()]) == 0
+    stranger = project.golden / "tiny" / "drafts"
+    stranger.mkdir()
+    (stranger / "idea.txt").write_text("mine")
+    project.write_scene("tiny", angles=[0, 45])
+    project.write_scene("other", angles=[0, 45])
+    before = project.snapshot()
+    capsys.readouterr()
+    status, out, err = run(capsys, "update", *project.args())
+    assert status == 1
+    assert err == ""
+    assert f"ERROR   tiny: goldens not written: {stranger}: is not a file" in out
+    assert "updated other: 1 added" in out
+    assert {k: v for k, v in project.snapshot().items() if k.startswith("tiny/")} == {
+        k: v for k, v in before.items() if k.startswith("tiny/")
+    }
+    stranger.rename(project.root / "drafts")
+    assert main(["update", *project.args()]) == 0
