@@ -120,9 +120,10 @@ class _Session:
                 hints=self.hints,
             )
         result = self.results[scene]
-        mine = next(f for f in result.frames if f.frame == frame)
+        mine = next((f for f in result.frames if f.frame == frame), None)
         checks = tuple(c for c in result.checks if frame in c.frames)
-        return FrameOutcome(frame=mine, checks=checks)
+        error = result.error or ("" if mine else f"{scene}/{frame}: was not judged")
+        return FrameOutcome(frame=mine, checks=checks, error=error)
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:

@@ -61,6 +61,16 @@ def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) 
     assert (scratch / "golden" / "tiny" / "a000.png").is_file()
 
 
+def test_a_corrupt_manifest_fails_every_frame_of_its_scene_as_check_does(scratch: Path) -> None:
+    argv = ["--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")]
+    assert main(["update", *argv]) == 0
+    (scratch / "golden" / "tiny" / "manifest.json").write_bytes(b"\xff\xfe not a manifest")
+    result = inner_pytest(scratch)
+    assert result.returncode == 1
+    assert "2 failed" in result.stdout
+    assert "corrupt manifest (not UTF-8 text" in result.stdout
+
+
 def test_options_point_at_other_folders(scratch: Path) -> None:
     (scratch / "scenes").rename(scratch / "elsewhere")
     assert (
