@@ -75,3 +75,57 @@ def test_same_pixels_give_the_same_bytes(tmp_path: Path) -> None:
         write_png(tmp_path / f"{name}.png", color, {"scene": "spin"})
     assert (tmp_path / "first.exr").read_bytes() == (tmp_path / "second.exr").read_bytes()
     assert (tmp_path / "first.png").read_bytes() == (tmp_path / "second.png").read_bytes()
+
+
+def test_a_decompression_bomb_is_refused_from_its_header(tmp_path: Path) -> None:
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = struct.pack(">I", zlib.crc32(kind + data))
+        return struct.pack(">I", len(data)) + kind + data + crc
+
+    rows = zlib.compress(b"\0" * (1 + 3 * 20000) * 64)  # the first rows of a black image
+    bomb = tmp_path / "bomb.png"
+    bomb.write_bytes(  # 1.1 MB whose header declares 20000x20000 RGB (1.2 GB decoded)
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0))
+        + chunk(b"prVt", bytes(1_100_000))  # an ancillary chunk that readers skip
+        + chunk(b"IDAT", rows)
+        + chunk(b"IEND", b"")
+    )
+    with pytest.raises(ImageFileError, match=r"bomb\.png: declares 20000x20000 pixels"):
+        read_png(bomb)  # from the header alone: decoding it would take 1.2 GB
+
+
+def test_size_and_channels_are_checked_before_decoding(tmp_path: Path) -> None:
+    write_png(tmp_path / "a.png", np.zeros((16, 32, 3), np.uint8))
+    with pytest.raises(ImageFileError, match=r"a\.png: golden is 32x16, the scene renders 16x16"):
+        read_png(tmp_path / "a.png", size=(16, 16))
+    write_exr(tmp_path / "d.exr", np.zeros((16, 16), np.float32))
+    with pytest.raises(ImageFileError, match=r"d\.exr: expected 3 channels \(RGB\), found 1"):
+        read_png(tmp_path / "d.exr")
+
+
+def test_a_fifo_or_a_link_to_a_device_is_refused_at_once(tmp_path: Path) -> None:
+    import os
+
+    os.mkfifo(tmp_path / "fifo.png")
+    with pytest.raises(ImageFileError, match="is a FIFO, not a regular file"):
+        read_png(tmp_path / "fifo.png")
+    (tmp_path / "zero.exr").symlink_to("/dev/zero")
+    with pytest.raises(ImageFileError, match="is a character device"):
+        read_exr(tmp_path / "zero.exr")
+
+
+def test_libpng_prints_nothing_of_its_own(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "t.png"
+    write_png(path, np.random.default_rng(0).integers(0, 256, (64, 64, 3), dtype=np.uint8))
+    data = path.read_bytes()
+    start = data.index(b"IDAT")
+    path.write_bytes(data[: start + 20] + bytes(50) + data[start + 70 :])
+    with pytest.raises(ImageFileError, match="corrupt or truncated"):
+        read_png(path)
+    assert capfd.readouterr().err == ""

@@ -21,6 +21,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from harness.bounded_files import FileRefused, check_regular_file
 from harness.errors import ImageFileError, UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 
@@ -105,9 +106,19 @@ def run(args: argparse.Namespace) -> int:
 def _read(path: Path) -> ImageBuf:
     import OpenImageIO as oiio
 
-    if not path.is_file():
-        raise ImageFileError(f"{path}: no such file")
-    image = oiio.ImageBuf(str(path))
+    from harness.image_files import MAX_SIDE
+
+    try:
+        check_regular_file(path)  # no FIFO, no device, nothing past the size cap
+    except FileRefused as exc:
+        raise ImageFileError(str(exc)) from None
+    image = oiio.ImageBuf(str(path))  # lazy: the header is read first, then checked
+    spec = image.spec()
+    if not image.has_error and max(spec.width, spec.height) > MAX_SIDE:
+        raise ImageFileError(
+            f"{path}: declares {spec.width}x{spec.height} pixels; at most {MAX_SIDE}x{MAX_SIDE} "
+            "are read"
+        )
     if image.has_error or not image.read():
         raise ImageFileError(f"{path}: cannot be read as an image: {image.geterror()}")
     return image
