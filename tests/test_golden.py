@@ -199,18 +199,7 @@ def test_an_update_over_old_goldens_writes_what_an_update_into_nothing_writes(
     def files(store: GoldenStore) -> dict[str, bytes]:
         return {p.name: p.read_bytes() for p in sorted((store.root / "scene").iterdir())}
 
-    def without_exr_hashes(text: bytes) -> dict[str, object]:
-        document = json.loads(text)
-        for entry in document["frames"].values():
-            entry.pop("exr_sha256")  # OpenImageIO stamps the time into EXR headers (issue #8)
-        return dict(document)
-
-    got, expected = files(old), files(fresh)
-    assert sorted(got) == sorted(expected)
-    for name in got:
-        if name.endswith(".png"):
-            assert got[name] == expected[name], f"{name}: not the bytes of a fresh update"
-    assert without_exr_hashes(got[MANIFEST]) == without_exr_hashes(expected[MANIFEST])
+    assert files(old) == files(fresh)  # PNG, EXR and manifest, byte for byte
     for frame in present:
         assert old.load("scene", frame, (8, 8)).same_pixels(fresh.load("scene", frame, (8, 8)))
     assert old.manifest("scene").frames["a"].inputs == {"pivot": 0.21}  # type: ignore[union-attr]
