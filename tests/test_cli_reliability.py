@@ -64,7 +64,7 @@ def test_a_system_exit_inside_a_command_is_not_a_pass(
     def leave(*args: object, **kwargs: object) -> None:
         raise SystemExit(0)
 
-    monkeypatch.setattr("harness.cli.check_cmd.run_check", leave)
+    monkeypatch.setattr("harness.runner.run_check", leave)
     status, _, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: SystemExit" in err
