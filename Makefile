@@ -18,6 +18,7 @@ test:
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
+	$(BIN)/actionlint .github/workflows/render-regression.yml
 	$(BIN)/python -m pytest
 
 bench:
@@ -25,3 +26,4 @@ bench:
 	$(BIN)/python benchmarks/bench_quaternion.py
 	$(BIN)/python benchmarks/bench_check.py
 	$(BIN)/python benchmarks/bench_report.py
+	$(BIN)/python benchmarks/bench_parallel.py

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from harness.errors import SceneError
 from harness.scene import Scene
+from harness.timeout import WorkTimedOut, deadline
 
 PLATFORM_VARIABLE = "PYOPENGL_PLATFORM"  # PyOpenGL reads it once, at its first import
 
@@ -62,8 +63,11 @@ class Suite:
         return next((f for f in self.failures if f.name == name), None)
 
 
-def load_suite(folder: Path) -> Suite:
-    """Load every ``*.py`` in ``folder`` not starting with ``_``, sorted by file name."""
+def load_suite(folder: Path, timeout: float | None = None) -> Suite:
+    """Load every ``*.py`` in ``folder`` not starting with ``_``, sorted by file name.
+
+    A script that runs longer than ``timeout`` seconds is a failure to load.
+    """
     if not folder.is_dir():
         raise SceneError(f"{folder}: scene folder not found")
     loaded: list[LoadedScene] = []
@@ -72,7 +76,10 @@ def load_suite(folder: Path) -> Suite:
         if script.name.startswith("_"):
             continue
         try:
-            loaded.append(LoadedScene(script=script, scene=load_scene(script)))
+            with deadline(timeout, str(script)):
+                loaded.append(LoadedScene(script=script, scene=load_scene(script)))
+        except WorkTimedOut as exc:
+            failures.append(LoadFailure(script=script, message=str(exc)))
         except SceneError as exc:
             failures.append(LoadFailure(script=script, message=str(exc)))
     claims: dict[str, list[Path]] = {}

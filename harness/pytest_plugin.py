@@ -10,32 +10,62 @@ metrics and evidence paths of the frame and of every check that involves it::
     def test_golden(harness_frame):
         harness_frame.assert_ok()
 
-Options (each also an ini key without the dashes): ``--harness-scenes DIR``,
-``--harness-golden DIR``, ``--harness-backend osmesa|egl``.
+Options, each also an ini key without the dashes (``harness_scenes`` …):
+``--harness-scenes DIR``, ``--harness-golden DIR``, ``--harness-backend
+osmesa|egl``, ``--harness-out DIR`` (evidence, ``results.json`` and the
+report; default a pytest temporary folder), ``--harness-update``
+(regenerate the goldens of the selected frames; a scene is written only if
+every selected frame rendered and every check involved held, and its other
+frames keep their goldens), ``--harness-timeout SECONDS``.
+
+A frame is rendered once, with the frames its checks tie it to (its work
+unit, :mod:`harness.units`); under pytest-xdist each unit is an
+``xdist_group`` (a whole scene with ``--harness-update``) and ``-n N``
+schedules by group, so no frame is rendered twice.  Each xdist worker
+writes its own folder, and the controller merges them into
+``--harness-out`` at the end of the session (:mod:`harness.merge`).
+
+JUnit XML (``--junitxml``): each frame's metrics and status are properties
+of its test case; its evidence paths are printed as ``[[ATTACHMENT|path]]``
+lines, which reach ``<system-out>`` with ``-o junit_logging=system-out``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import shutil
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from harness.backend import BACKENDS, default_backend, select_backend
+from harness.dispatch import RunOptions, SceneRun, plan, unit_task
+from harness.errors import HarnessError
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
+from harness.installed import require_pyopengl
 from harness.invocation import Invocation
-from harness.loader import Suite, load_suite
+from harness.loader import LoadedScene, Suite, load_suite
+from harness.merge import copy_evidence, merge, read_shard, write_merged
 from harness.oneline import one_line
-from harness.render import shared_renderer
-from harness.results import FAILING, CheckResult, FrameResult, SceneResult
-from harness.runner import check_scene
+from harness.provenance import Provenance
+from harness.report import build_report, read_results
+from harness.results import FAILING, CheckResult, FrameResult, RunResult, SceneResult, write_results
+from harness.shard import PlannedScene, WorkRecord, goldens_digest
+from harness.timeout import DEFAULT_TIMEOUT
+from harness.units import reassemble
+from harness.workers import failed_unit, remember_scene, run_unit
 
 OPTIONS = {
     "harness_scenes": ("scene scripts folder (default: scenes)", "scenes"),
     "harness_golden": ("golden images folder (default: golden)", "golden"),
     "harness_backend": (f"OpenGL backend, one of {', '.join(BACKENDS)}", None),
+    "harness_out": ("evidence, results.json and the report (default: a temporary folder)", None),
+    "harness_timeout": (f"seconds a scene's work may take (default {DEFAULT_TIMEOUT:g})", None),
 }
+UPDATE = "harness_update"
+WORKERS = ".workers"  # under --harness-out: one folder per xdist worker, merged at the end
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -43,18 +73,60 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     for name, (help_text, default) in OPTIONS.items():
         group.addoption(f"--{name.replace('_', '-')}", dest=name, default=None, help=help_text)
         parser.addini(name, help_text, default=default)
+    help_text = "regenerate the goldens of the selected frames (only where every check holds)"
+    group.addoption(
+        "--harness-update", dest=UPDATE, action="store_true", default=None, help=help_text
+    )
+    parser.addini(UPDATE, help_text, type="bool", default=False)
 
 
 def _setting(config: pytest.Config, name: str) -> str:
     value = config.getoption(name) or config.getini(name)
     if name == "harness_backend" and not value:
         return default_backend()
-    return str(value)
+    return str(value or "")
 
 
 def _path(config: pytest.Config, name: str) -> Path:
     path = Path(_setting(config, name))
     return path if path.is_absolute() else config.rootpath / path
+
+
+def _updating(config: pytest.Config) -> bool:
+    return bool(config.getoption(UPDATE) or config.getini(UPDATE))
+
+
+def _timeout(config: pytest.Config) -> float:
+    text = _setting(config, "harness_timeout")
+    try:
+        value = float(text) if text else DEFAULT_TIMEOUT
+    except ValueError:
+        value = -1.0
+    if not 0 < value < float("inf"):
+        raise pytest.UsageError(f"harness_timeout {text!r}: expected a number of seconds > 0")
+    return value
+
+
+def _worker_id(config: pytest.Config) -> str | None:
+    workerinput: dict[str, Any] | None = getattr(config, "workerinput", None)
+    return None if workerinput is None else str(workerinput["workerid"])
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Settings that are wrong stop the session with one line, before any test runs."""
+    backend = _setting(config, "harness_backend")
+    if backend not in BACKENDS:
+        raise pytest.UsageError(
+            f"harness_backend {backend!r}: expected one of {', '.join(BACKENDS)}"
+        )
+    _timeout(config)
+    if _setting(config, "harness_out") and _worker_id(config) is None:
+        try:  # the controller empties it before any xdist worker starts
+            EvidenceFolder(
+                _path(config, "harness_out"), golden_root=_path(config, "harness_golden")
+            ).reset()
+        except HarnessError as exc:
+            raise pytest.UsageError(f"--harness-out: {exc}") from None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -78,58 +150,27 @@ class FrameOutcome:
             pytest.fail("\n".join(problems), pytrace=False)
 
 
-_SUITE = pytest.StashKey[Suite]()
+_SUITE = pytest.StashKey[Suite | str]()
 
 
-def _suite(config: pytest.Config) -> Suite:
-    """The scene scripts, loaded once per pytest run (at collection) and reused."""
+def _suite(config: pytest.Config) -> Suite | str:
+    """The scene scripts, loaded once per pytest run (at collection), or why they cannot be."""
     if _SUITE not in config.stash:
         select_backend(_setting(config, "harness_backend"))  # before any script imports OpenGL
-        config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"))
+        try:
+            config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"), _timeout(config))
+        except HarnessError as exc:
+            config.stash[_SUITE] = f"harness_scenes: {exc}"
     return config.stash[_SUITE]
-
-
-class _Session:
-    """Loads the suite once and checks each scene once, on first use."""
-
-    def __init__(self, config: pytest.Config, out: Path) -> None:
-        self.suite = _suite(config)
-        self.store = GoldenStore(_path(config, "harness_golden"))
-        self.backend = _setting(config, "harness_backend")
-        self.evidence = EvidenceFolder(out, golden_root=self.store.root)
-        self.evidence.reset()
-        self.hints = Invocation(
-            scenes=_path(config, "harness_scenes"), golden=self.store.root, backend=self.backend
-        )
-        self.results: dict[str, SceneResult] = {}
-
-    def outcome(self, scene: str, frame: str) -> FrameOutcome:
-        failure = self.suite.failure(scene)
-        if failure is not None:
-            return FrameOutcome(frame=None, checks=(), error=failure.message)
-        loaded = self.suite.get(scene)
-        if loaded is None:
-            return FrameOutcome(frame=None, checks=(), error=f"unknown scene {scene!r}")
-        if scene not in self.results:
-            self.results[scene] = check_scene(
-                loaded.scene,
-                loaded.script,
-                self.store,
-                shared_renderer(self.backend),
-                self.evidence,
-                hints=self.hints,
-            )
-        result = self.results[scene]
-        mine = next((f for f in result.frames if f.frame == frame), None)
-        checks = tuple(c for c in result.checks if frame in c.frames)
-        error = result.error or ("" if mine else f"{scene}/{frame}: was not judged")
-        return FrameOutcome(frame=mine, checks=checks, error=error)
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     if "harness_frame" not in metafunc.fixturenames:
         return
     suite = _suite(metafunc.config)
+    if isinstance(suite, str):  # reported once, as a usage error, after collection
+        metafunc.parametrize("harness_frame", [], indirect=True)
+        return
     params = [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
     params += [(f.name, "") for f in suite.failures]
     metafunc.parametrize(
@@ -137,17 +178,246 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     )
 
 
+def _param(item: pytest.Item) -> tuple[str, str] | None:
+    callspec = getattr(item, "callspec", None)
+    param = callspec.params.get("harness_frame") if callspec is not None else None
+    if not isinstance(param, tuple):
+        return None
+    scene, frame = param
+    return str(scene), str(frame)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating)."""
+    if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
+        return
+    suite = _suite(config)
+    if isinstance(suite, str):
+        raise pytest.UsageError(suite)
+    try:
+        require_pyopengl()
+    except HarnessError as exc:
+        raise pytest.UsageError(str(exc)) from None
+    unit_of = {f"{u.scene}/{f}": u for s in plan(suite, []) for u in s.units for f in u.frames}
+    for item in items:
+        param = _param(item)
+        if param is not None:
+            unit = unit_of.get("/".join(param))
+            group = param[0] if unit is None or _updating(config) else unit.key
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Remember which frames were selected (after -k, deselection …): they are the plan."""
+    selected = [p for p in (_param(item) for item in session.items) if p is not None]
+    session.config.stash[_SELECTED] = selected
+
+
+_SELECTED = pytest.StashKey[list[tuple[str, str]]]()
+_SESSION = pytest.StashKey["_Session"]()
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
+    """``-n N`` (``--dist load``) schedules by group, so a unit's frames share a worker."""
+    if config.getoption("dist") != "load":
+        return None
+    from xdist.scheduler import LoadGroupScheduling
+
+    return LoadGroupScheduling(config, log)
+
+
+class _Session:
+    """Runs each selected work unit once, on first use, and writes the results at the end.
+
+    ``check``: a frame's test runs the frame's unit (all the checks that name
+    the frame are within it).  ``update``: a scene's first test runs all of
+    its selected units and commits the scene, keeping its other frames' goldens.
+    """
+
+    def __init__(self, config: pytest.Config, out: Path) -> None:
+        suite = _suite(config)
+        assert isinstance(suite, Suite), "reported at collection"
+        self.suite, self.out = suite, out
+        self.store = GoldenStore(_path(config, "harness_golden"))
+        self.update = _updating(config)
+        EvidenceFolder(out, golden_root=self.store.root).reset()
+        self.options = RunOptions(
+            command="update" if self.update else "check",
+            golden=self.store.root,
+            out=None if self.update else out,
+            backend=_setting(config, "harness_backend"),
+            timeout=_timeout(config),
+            hints=Invocation(
+                scenes=_path(config, "harness_scenes"),
+                golden=self.store.root,
+                backend=_setting(config, "harness_backend"),
+                out=out if _setting(config, "harness_out") else None,  # a folder to accept from
+            ),
+        )
+        wanted = {f"{s}/{f}" for s, f in config.stash.get(_SELECTED, [])}
+        self.plan = tuple(
+            replace(
+                p,
+                units=tuple(
+                    u for u in p.units if any(f"{p.scene}/{f}" in wanted for f in u.frames)
+                ),
+            )
+            for p in plan(suite, [])
+        )
+        self.plan = tuple(p for p in self.plan if p.units)
+        self.wanted = wanted
+        self.parts: dict[str, dict[str, SceneResult]] = {}  # scene -> unit key -> result
+        self.updates: dict[str, SceneResult] = {}
+        self.failures_seen: list[str] = []
+        self.provenance: Provenance | None = None
+
+    def outcome(self, scene: str, frame: str) -> FrameOutcome:
+        failure = self.suite.failure(scene)
+        if failure is not None:
+            self.failures_seen.append(scene)
+            return FrameOutcome(frame=None, checks=(), error=failure.message)
+        loaded = self.suite.get(scene)
+        planned = next((p for p in self.plan if p.scene == scene), None)
+        if loaded is None or planned is None:
+            return FrameOutcome(frame=None, checks=(), error=f"unknown scene {scene!r}")
+        result = (
+            self._update(loaded, planned) if self.update else self._check(loaded, planned, frame)
+        )
+        mine = next(f for f in result.frames if f.frame == frame)
+        checks = tuple(c for c in result.checks if frame in c.frames)
+        error = result.error
+        if self.update and not result.written:
+            error = "; ".join([*filter(None, [error]), *result.notes])
+        return FrameOutcome(frame=mine, checks=checks, error=error)
+
+    def _check(self, loaded: LoadedScene, planned: PlannedScene, frame: str) -> SceneResult:
+        unit = next(u for u in planned.units if frame in u.frames)
+        parts = self.parts.setdefault(planned.scene, {})
+        if unit.key not in parts:
+            remember_scene(str(loaded.script), loaded.scene)
+            outcome = run_unit(unit_task(loaded, unit.frames, self.options))
+            if outcome.result.error:
+                task = unit_task(loaded, unit.frames, self.options)
+                outcome = failed_unit(task, loaded.scene, outcome.result.error)
+            self.provenance = self.provenance or outcome.provenance
+            parts[unit.key] = outcome.result
+        return parts[unit.key]
+
+    def _update(self, loaded: LoadedScene, planned: PlannedScene) -> SceneResult:
+        if planned.scene not in self.updates:
+            selected = frozenset(f for f in planned.frames if f"{planned.scene}/{f}" in self.wanted)
+            named = None if len(selected) == len(planned.frames) else selected
+            run = SceneRun(loaded, list(planned.units), self.options, self.store, named=named)
+            remember_scene(str(loaded.script), loaded.scene)
+            for task in run.tasks:
+                outcome = run_unit(task)
+                self.provenance = self.provenance or outcome.provenance
+                run.take(task, outcome)
+            self.updates[planned.scene] = run.result()
+        return self.updates[planned.scene]
+
+    def finish(self) -> RunResult:
+        """The session's run, as ``check`` would record it, written to ``results.json``."""
+        scenes = [
+            SceneResult(scene=f.name, script=str(f.script), error=f.message)
+            for f in self.suite.failures
+            if f.name in self.failures_seen
+        ]
+        ran: list[str] = []
+        for planned in self.plan:
+            loaded = self.suite.get(planned.scene)
+            assert loaded is not None
+            if planned.scene in self.updates:
+                scenes.append(self.updates[planned.scene])
+                ran += [u.key for u in planned.units]
+            elif planned.scene in self.parts:
+                parts = self.parts[planned.scene]
+                keys = [u.key for u in planned.units if u.key in parts]
+                scenes.append(reassemble(loaded.scene, planned.script, [parts[k] for k in keys]))
+                ran += keys
+        work = WorkRecord(
+            shard=None,
+            out=str(self.out),
+            goldens_sha256=goldens_digest(self.store, [p.scene for p in self.plan]),
+            plan=self.plan,
+            units=tuple(ran),
+            failures=tuple(dict.fromkeys(self.failures_seen)),
+        )
+        run = RunResult(
+            command=self.options.command,
+            scenes=tuple(scenes),
+            provenance=self.provenance,
+            work=work,
+        )
+        write_results(run, self.out / "results.json")
+        return run
+
+
+def _out(config: pytest.Config, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if not _setting(config, "harness_out"):
+        return tmp_path_factory.mktemp("harness-out")
+    out = _path(config, "harness_out")
+    worker = _worker_id(config)
+    return out if worker is None else out / WORKERS / worker
+
+
 @pytest.fixture(scope="session")
 def harness_session(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> _Session:
-    return _Session(request.config, tmp_path_factory.mktemp("harness-out"))
+    session = _Session(request.config, _out(request.config, tmp_path_factory))
+    request.config.stash[_SESSION] = session
+    return session
 
 
 @pytest.fixture
 def harness_frame(request: pytest.FixtureRequest, harness_session: _Session) -> FrameOutcome:
     scene, frame = request.param
-    return harness_session.outcome(scene, frame)
+    outcome = harness_session.outcome(scene, frame)
+    record = request.node.user_properties
+    if outcome.frame is not None:
+        record.append(("harness_status", str(outcome.frame.status)))
+        if outcome.frame.metrics is not None:
+            record += [(f"harness_{k}", v) for k, v in outcome.frame.metrics.to_dict().items()]
+    for result in [outcome.frame, *outcome.checks]:
+        if result is None:
+            continue
+        for path in result.evidence.paths().values():
+            print(f"[[ATTACHMENT|{path.resolve()}]]")
+    return outcome
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Write this process's results; the controller of an xdist run merges its workers'."""
+    config = session.config
+    harness = config.stash.get(_SESSION, None)
+    if harness is not None:
+        harness.finish()
+        if _worker_id(config) is None:
+            build_report([read_results(harness.out)], harness.out)
+    workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
+    if _worker_id(config) is None and workers is not None and workers.is_dir():
+        try:
+            _merge_workers(workers)
+        except HarnessError as exc:  # reported, not an internal error of the session
+            reporter = config.pluginmanager.get_plugin("terminalreporter")
+            if reporter is not None:
+                reporter.write_line(f"harness: workers' results not merged: {exc}", red=True)
+
+
+def _merge_workers(workers: Path) -> None:
+    """The xdist workers' folders (of a check) become ``--harness-out`` itself."""
+    out = workers.parent
+    folders = sorted(p for p in workers.iterdir() if (p / "results.json").is_file())
+    documents = [read_shard(folder).document for folder in folders]
+    if not folders or any(d["command"] != "check" for d in documents):
+        return  # an update's results stay in each worker's folder
+    document = merge(folders, out, partial=True)
+    copy_evidence(folders, out)
+    write_merged(document, out)
+    shutil.rmtree(workers)
+    build_report([read_results(out)], out)
 
 
 __all__ = ["FrameOutcome", "harness_frame", "harness_session"]

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from harness.backend import select_backend
 from harness.errors import RendererUnavailable
 from harness.image import RenderedImage
+from harness.installed import require_pyopengl
 from harness.provenance import Provenance, collect_provenance
 from harness.types import FloatArray, Vector
 
@@ -70,6 +71,7 @@ class PyrenderRenderer:
     """The stage rendered by pyrender on ``backend``, one off-screen context per size."""
 
     def __init__(self, backend: str) -> None:
+        require_pyopengl()
         select_backend(backend)
         self._backend = backend
         self._targets: dict[Size, _Target] = {}

@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from harness.atomic import write_text_atomically
 from harness.compare import Metrics, Tolerance
@@ -28,6 +28,9 @@ from harness.explain import Explanation
 from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
 from harness.scene import Expect, ImageRef
+
+if TYPE_CHECKING:
+    from harness.shard import WorkRecord
 
 SCHEMA_VERSION = 1
 
@@ -281,30 +284,32 @@ class RunResult:
     command: str
     scenes: tuple[SceneResult, ...]
     provenance: Provenance | None
+    work: WorkRecord | None = None  # what this run was given to do (shards, merge)
 
     @property
     def exit_code(self) -> int:
         return EXIT_FAILED if any(s.failed for s in self.scenes) else EXIT_OK
 
     def counts(self) -> dict[str, dict[str, int]]:
-        frames = [f for s in self.scenes for f in s.frames]
-        checks = [c for s in self.scenes for c in s.checks]
-        return {
-            "frames": {
-                str(st): sum(f.status == st for f in frames)
-                for st in Status
-                if st != Status.MEASURED
-            },
-            "checks": {
-                str(st): sum(c.status == st for c in checks)
-                for st in Status
-                if st not in (Status.MISSING, Status.FLAKY)
-            },
-            "scenes": {
-                "total": len(self.scenes),
-                "error": sum(bool(s.error) for s in self.scenes),
-            },
-        }
+        return tally(
+            [f.status for s in self.scenes for f in s.frames],
+            [c.status for s in self.scenes for c in s.checks],
+            [bool(s.error) for s in self.scenes],
+        )
+
+
+def tally(
+    frames: Iterable[str], checks: Iterable[str], scene_errors: Iterable[bool]
+) -> dict[str, dict[str, int]]:
+    """The ``summary`` of ``results.json``: frames, checks and scenes counted by status."""
+    frame_tally, check_tally, errors = Counter(frames), Counter(checks), list(scene_errors)
+    return {
+        "frames": {str(st): frame_tally[st] for st in Status if st != Status.MEASURED},
+        "checks": {
+            str(st): check_tally[st] for st in Status if st not in (Status.MISSING, Status.FLAKY)
+        },
+        "scenes": {"total": len(errors), "error": sum(errors)},
+    }
 
 
 WRITING_COMMANDS = {"update": "updated", "accept": "accepted"}
@@ -327,16 +332,20 @@ def summary_lines(run: RunResult) -> list[str]:
             f"{run.command}: {total.summary()}; "
             f"{sum(s.failed for s in run.scenes)} scenes not written",
         ]
-    counts = run.counts()
+    return [check_summary(run.command, run.counts())]
+
+
+def check_summary(command: str, counts: dict[str, dict[str, int]]) -> str:
+    """The closing line of a ``check`` from its counts (:func:`tally`)."""
     frames, checks = counts["frames"], counts["checks"]
     flaky = f"{frames['flaky']} flaky, " if frames["flaky"] else ""
-    return [
-        f"{run.command}: {sum(frames.values())} frames: {frames['pass']} passed, "
+    return (
+        f"{command}: {sum(frames.values())} frames: {frames['pass']} passed, "
         f"{frames['fail']} failed, {flaky}{frames['missing']} missing, {frames['error']} errors; "
         f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
         f"{checks['error']} errors, {checks['measured']} measured; "
         f"{counts['scenes']['error']} scene errors"
-    ]
+    )
 
 
 def change_lines(scene: SceneResult) -> list[str]:
@@ -364,6 +373,7 @@ def run_to_json(run: RunResult) -> dict[str, Any]:
         "summary": run.counts(),
         "provenance": None if run.provenance is None else run.provenance.to_dict(),
         "scenes": [s.to_dict() for s in run.scenes],
+        "work": None if run.work is None else run.work.to_dict(),
     }
 
 

@@ -17,12 +17,12 @@ update running beside it is seen wholly or not at all.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from harness import journal
-from harness.audit import audit_frame, warning_notes
+from harness.audit import FrameAudit, audit_frame, warning_notes
 from harness.checkbook import CheckBook
 from harness.compare import Metrics, Tolerance, compare, compute_metrics
 from harness.cross_backend import CrossRasterizerRule, compare_across
@@ -468,3 +468,94 @@ def _failure(failure: LoadFailure) -> SceneResult:
 def _provenance(suite: Suite, names: list[str], renderer: Renderer) -> Provenance | None:
     """The renderer's provenance, read only if some scene was rendered."""
     return renderer.provenance if _selected(suite, names) else None
+
+
+# ------------------------------------------------- update, rendered elsewhere (-j N)
+@dataclass(frozen=True, kw_only=True)
+class PrimaryRender:
+    """What ``update`` keeps of a rendered frame: its primary image, inputs and audit, or
+    its error.  Made where the renderer is (a worker: the audit renders), staged by the
+    one process that writes goldens (:func:`stage_frame`)."""
+
+    frame: str
+    image: RenderedImage | None
+    inputs: dict[str, Any]
+    audit: FrameAudit | None = None
+    error: str = ""
+
+
+def primary_render(rendered: RenderedFrame, scene: Scene, renderer: Renderer) -> PrimaryRender:
+    name = rendered.frame.name
+    if rendered.error:
+        return PrimaryRender(frame=name, image=None, inputs={}, error=rendered.error)
+    try:
+        inputs = rendered.frame.inputs()
+    except Exception as exc:  # the inputs are the script's: its frame's error
+        return PrimaryRender(
+            frame=name, image=None, inputs={}, error=f"{scene.name}/{name}: inputs: {exc!r}"
+        )
+    primary = rendered.frame.representations[0]
+    image = rendered.images[primary]
+    return PrimaryRender(
+        frame=name,
+        image=image,
+        inputs=inputs,
+        audit=audit_frame(scene, rendered.frame, rendered.transforms[primary], image, renderer),
+    )
+
+
+def stage_frame(staging: SceneUpdate, scene: Scene, render: PrimaryRender) -> FrameResult:
+    """Stage a frame's new golden as :func:`update_scene` does: refused by its audit, its
+    files' problem its error, a change measured against the golden it replaces."""
+    result = FrameResult(
+        scene=scene.name,
+        frame=render.frame,
+        status=Status.ERROR,
+        tolerance=scene.tolerance,
+        message=render.error,
+    )
+    if render.image is None or render.audit is None:
+        return result
+    if render.audit.refused:
+        return replace(result, status=Status.FAIL, message=render.audit.refusal())
+    try:
+        change = staging.add(render.frame, render.image, render.inputs, render.audit.to_manifest())
+    except HarnessError as exc:
+        return replace(result, message=f"{result.label}: {exc}")
+    metrics = None
+    if change == UpdateOutcome.CHANGED:
+        metrics = against_old_golden(
+            staging.store, scene.name, render.frame, render.image, scene.tolerance
+        )
+    return replace(result, status=Status.PASS, update=change, metrics=metrics)
+
+
+def finish_update(staging: SceneUpdate, outcome: SceneResult) -> SceneResult:
+    """Swap the staged goldens in if every frame rendered and every check held, else discard
+    (the end of :func:`update_scene`, for a scene whose frames were rendered elsewhere)."""
+    if outcome.failed:
+        staging.discard()
+        return not_written(outcome)
+    try:
+        removed = staging.commit()
+    except HarnessError as exc:
+        staging.discard()
+        return replace(outcome, error=f"goldens not written: {exc}")
+    if staging.kept:
+        note = f"left alone, not named by a manifest: {', '.join(staging.kept)}"
+        outcome = replace(outcome, notes=(*outcome.notes, note))
+    return replace(outcome, written=True, removed=removed)
+
+
+def not_written(outcome: SceneResult) -> SceneResult:
+    """A scene whose goldens were not written: nothing was added or changed, and why."""
+    note = "goldens not written: every frame must render, pass the audit, and every check must hold"
+    kept = tuple(replace(f, update=None) for f in outcome.frames)
+    return replace(outcome, frames=kept, notes=(*outcome.notes, note))
+
+
+def remove_orphans(store: GoldenStore, scenes: list[str]) -> tuple[SceneResult, ...]:
+    """A full update removes the goldens of scenes whose scripts are gone."""
+    return tuple(
+        _remove_orphan(store, orphan) for orphan in sorted(set(golden_scenes(store)) - set(scenes))
+    )

@@ -6,6 +6,7 @@ import os
 import shutil
 import textwrap
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import settings
@@ -93,3 +94,14 @@ class Project:
 @pytest.fixture
 def project(tmp_path: Path) -> Project:
     return Project(tmp_path)
+
+
+def comparable(document: dict[str, Any]) -> dict[str, Any]:
+    """A results document without what differs between two identical runs: the hash of
+    each kept depth EXR file, whose header OpenImageIO stamps with the time of writing."""
+    for scene in document.get("scenes", []):
+        for record in [*scene.get("frames", []), *scene.get("checks", [])]:
+            hashes = record.get("evidence", {}).get("actual_hashes")
+            if hashes:
+                hashes.pop("exr_sha256", None)
+    return document

@@ -23,6 +23,18 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
     return status, captured.out, captured.err
 
 
+def problem(out: str, headline: str) -> list[str]:
+    """A problem as printed: its headline and the indented lines under it."""
+    lines = out.splitlines()
+    start = lines.index(headline)
+    block = [lines[start]]
+    for line in lines[start + 1 :]:
+        if not line.startswith(" "):
+            break
+        block.append(line)
+    return block
+
+
 # ---------------------------------------------------------------- list
 def test_list_shows_every_scene(capsys: pytest.CaptureFixture[str], suite: Suite) -> None:
     status, out, _ = run(capsys, "list")
@@ -278,13 +290,16 @@ def test_a_regression_fails_with_evidence(
     capsys.readouterr()
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
-    line = next(line for line in out.splitlines() if line.startswith("FAIL"))
-    assert "tiny/a040" in line
-    assert "differing=" in line
-    assert "ssim=" in line
+    headline, *details = problem(out, "FAIL    tiny/a040")
+    assert headline == "FAIL    tiny/a040"
+    assert all(line.startswith(" " * 8) for line in details)
+    text = "\n".join(details)
+    assert "differing=" in text
+    assert "ssim=" in text
+    assert "pixels differ" in text
     for name in ("a040.actual.png", "a040.expected.png", "a040.diff.png"):
         assert (project.out / "tiny" / name).is_file()
-        assert str(project.out / "tiny" / name) in line or name.endswith("expected.png")
+        assert str(project.out / "tiny" / name) in text or name.endswith("expected.png")
     assert project.snapshot() == before  # never into golden/
     results = json.loads((project.out / "results.json").read_text())
     failed = [f for f in results["scenes"][0]["frames"] if f["status"] == "fail"]
@@ -332,9 +347,8 @@ def test_corrupt_golden_is_an_error_naming_the_file(
     capsys.readouterr()
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
-    line = next(line for line in out.splitlines() if "tiny/a040" in line)
-    assert line.startswith("ERROR")
-    assert str(damaged) in line
+    _, *details = problem(out, "ERROR   tiny/a040")
+    assert str(damaged) in details[0]
 
 
 def test_golden_of_the_wrong_size_is_an_error_naming_the_file(
@@ -502,7 +516,7 @@ def test_internal_errors_are_one_line_not_a_traceback(
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("simulated")
 
-    monkeypatch.setattr("harness.runner.run_check", explode)
+    monkeypatch.setattr("harness.dispatch.run_suite", explode)
     status, out, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: RuntimeError: simulated" in err

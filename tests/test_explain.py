@@ -133,7 +133,10 @@ def failing_frame(
 ) -> tuple[str, dict[str, Any]]:
     assert main(["check", *project.args("--out", str(project.out))]) == 1
     out = capsys.readouterr().out
-    line = next(line for line in out.splitlines() if line.startswith("FAIL"))
+    lines = out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("FAIL"))
+    end = next((i for i in range(start + 1, len(lines)) if not lines[i].startswith(" ")), None)
+    line = " ".join(text.strip() for text in lines[start:end])  # the headline and its details
     results = json.loads((project.out / "results.json").read_text())
     record = next(f for s in results["scenes"] for f in s["frames"] if f["status"] == "fail")
     return line, record

@@ -59,7 +59,7 @@ def test_pasted_create_and_accept_hints_work(
     out_dir = project.root / "out dir"  # a space: the hint must quote it
     assert main(["check", *project.args("--out", str(out_dir))], program="harness") == 1
     out = capsys.readouterr().out
-    hint = next(line for line in out.splitlines() if "tiny/a000" in line)
+    hint = next(line for line in out.splitlines() if "create it with: " in line)
     create = hint.split("create it with: ")[1].split("  ")[0]
     assert create == shlex.join(["harness", "update", "tiny/a000"]) + (
         f" --scenes {shlex.quote(str(project.scenes))} --golden {shlex.quote(str(project.golden))}"

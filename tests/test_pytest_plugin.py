@@ -6,6 +6,7 @@ not share this one, and a fork of a process with an llvmpipe context hangs.
 
 from __future__ import annotations
 
+import json
 import shlex
 import subprocess
 import sys
@@ -14,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from tests.conftest import TINY_SCENE
+from tests.conftest import TINY_SCENE, comparable
 
 TEST_FILE = """
 def test_golden(harness_frame):
@@ -54,7 +55,7 @@ def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) 
     assert result.returncode == 1
     assert "2 failed" in result.stdout
     assert "MISSING tiny/a000  no golden" in result.stdout
-    assert "accept with" not in result.stdout  # the plugin writes no results.json to accept from
+    assert "accept with" not in result.stdout  # no --harness-out: a temporary results.json
     hint = result.stdout.split("create it with: ")[1].split("  ")[0].splitlines()[0]
     assert hint.startswith("harness update tiny/a000 --scenes ")
     assert main(shlex.split(hint)[1:]) == 0  # pasted, it works from anywhere
@@ -92,3 +93,108 @@ def test_importing_harness_never_imports_pytest_or_opengl() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=False
     )
     assert result.returncode == 0, result.stdout
+
+
+LINKED = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene, agree, measure
+
+SCENE = Scene(
+    name="linked",
+    size=(48, 48),
+    frames=[Pose(name=f"f{i}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=20 * i))
+            for i in range(4)],
+    checks=[agree("f0", "f0:matrix"), measure("f1", "f3"), agree("f2", "f2:euler")],
+)
+"""
+
+
+def test_update_writes_the_selected_frames_and_keeps_the_others(scratch: Path) -> None:
+    result = inner_pytest(scratch, "--harness-update", "-k", "a000")
+    assert result.returncode == 0, result.stdout
+    assert sorted(p.name for p in (scratch / "golden" / "tiny").iterdir()) == [
+        "a000.depth.exr", "a000.png", "manifest.json",
+    ]  # fmt: skip
+    result = inner_pytest(scratch, "-o", "harness_update=true")  # the ini key
+    assert result.returncode == 0, result.stdout
+    first = (scratch / "golden" / "tiny" / "a000.png").read_bytes()
+    (scratch / "scenes" / "tiny.py").write_text(TINY_SCENE.format(name="tiny", angles=[0, 41]))
+    result = inner_pytest(scratch, "--harness-update", "-k", "a041")
+    assert result.returncode == 0, result.stdout
+    golden = sorted(p.name for p in (scratch / "golden" / "tiny").iterdir())
+    assert "a000.png" in golden
+    assert "a041.png" in golden
+    assert "a040.png" in golden  # as `harness update tiny/a041`: only a full update removes
+    assert (scratch / "golden" / "tiny" / "a000.png").read_bytes() == first
+    assert inner_pytest(scratch).returncode == 0
+    assert inner_pytest(scratch, "--harness-update").returncode == 0
+    assert not (scratch / "golden" / "tiny" / "a040.png").exists()
+
+
+def test_update_writes_nothing_of_a_scene_whose_check_fails(scratch: Path) -> None:
+    (scratch / "scenes" / "linked.py").write_text(
+        LINKED.replace('agree("f2", "f2:euler")', 'agree("f2", "f3")')
+    )
+    result = inner_pytest(scratch, "--harness-update")
+    assert result.returncode == 1
+    assert "goldens not written" in result.stdout
+    assert not (scratch / "golden" / "linked").exists()
+    assert (scratch / "golden" / "tiny" / "manifest.json").is_file()
+
+
+def test_out_gets_results_and_evidence_and_junit_gets_metrics_and_attachments(
+    scratch: Path,
+) -> None:
+    result = inner_pytest(
+        scratch, "--harness-out", "hout", "--junitxml", "junit.xml",
+        "-o", "junit_logging=system-out",
+    )  # fmt: skip
+    assert result.returncode == 1
+    results = json.loads((scratch / "hout" / "results.json").read_text())
+    assert results["summary"]["frames"]["missing"] == 2
+    assert (scratch / "hout" / "tiny" / "a040.actual.png").is_file()
+    junit = (scratch / "junit.xml").read_text()
+    assert 'name="harness_status" value="missing"' in junit
+    assert f"[[ATTACHMENT|{scratch / 'hout' / 'tiny' / 'a040.actual.png'}]]" in junit
+    assert (
+        main(["update", "--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")])
+        == 0
+    )
+    inner_pytest(scratch, "--harness-out", "hout", "--junitxml", "junit.xml")
+    junit = (scratch / "junit.xml").read_text()
+    assert 'name="harness_status" value="pass"' in junit
+
+
+def test_xdist_workers_render_each_unit_once_and_their_results_merge(scratch: Path) -> None:
+    (scratch / "scenes" / "linked.py").write_text(LINKED)
+    main(["update", "--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")])
+    serial = inner_pytest(scratch, "--harness-out", "serial")
+    parallel = inner_pytest(scratch, "-n", "2", "--harness-out", "parallel")
+    assert serial.returncode == parallel.returncode == 0, parallel.stdout
+    assert "6 passed" in parallel.stdout
+    one = json.loads((scratch / "serial" / "results.json").read_text())
+    two = json.loads((scratch / "parallel" / "results.json").read_text())
+    assert two.pop("shards")
+    for document, out in ((one, "serial"), (two, "parallel")):
+        document["work"]["out"] = ""
+        document["scenes"] = json.loads(
+            json.dumps(document["scenes"]).replace(str(scratch / out), "")
+        )
+    assert comparable(two) == comparable(one)
+    assert not (scratch / "parallel" / ".workers").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--harness-backend", "vulkan"], "ERROR: harness_backend 'vulkan': expected one of"),
+        (["--harness-scenes", "nowhere"], "ERROR: harness_scenes: "),
+        (["--harness-timeout", "soon"], "ERROR: harness_timeout 'soon'"),
+    ],
+)
+def test_a_bad_option_is_one_usage_error_line(scratch: Path, args: list[str], message: str) -> None:
+    result = inner_pytest(scratch, *args)
+    assert result.returncode == 4, result.stdout
+    assert message in result.stderr
+    assert "Traceback" not in result.stdout + result.stderr

@@ -25,6 +25,7 @@ from harness.cli import (
     check_cmd,
     diff_cmd,
     list_cmd,
+    merge_cmd,
     render_cmd,
     report_cmd,
     update_cmd,
@@ -42,6 +43,7 @@ COMMANDS = {
     "audit": audit_cmd,
     "render": render_cmd,
     "diff": diff_cmd,
+    "merge": merge_cmd,
     "report": report_cmd,
 }
 

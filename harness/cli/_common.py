@@ -10,9 +10,11 @@ from harness.backend import BACKENDS, default_backend, select_backend
 from harness.errors import UsageError
 from harness.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
 from harness.oneline import one_line
+from harness.timeout import DEFAULT_TIMEOUT
 
 if TYPE_CHECKING:
     from harness.loader import LoadedScene, Suite
+    from harness.progress import Progress
     from harness.results import RunResult
 
 
@@ -49,17 +51,62 @@ def add_backend_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def load_selected(scenes_dir: Path, names: list[str], backend: str | None = None) -> Suite:
+def add_parallel_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "-j",
+        "--jobs",
+        type=_count,
+        default=1,
+        metavar="N",
+        help="worker processes (default 1: render in this process; 0: one per core)",
+    )
+    parser.add_argument(
+        "--timeout",
+        type=_seconds,
+        default=DEFAULT_TIMEOUT,
+        metavar="SECONDS",
+        help=f"a scene script's load, or a piece of a scene's work, that runs longer is "
+        f"that scene's error (default {DEFAULT_TIMEOUT:g})",
+    )
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}")
+    return value
+
+
+def load_selected(
+    scenes_dir: Path,
+    names: list[str],
+    backend: str | None = None,
+    timeout: float | None = None,
+) -> Suite:
     """Load the suite; unknown names, or no scenes at all, are usage errors.
 
     The OpenGL platform of ``backend`` is chosen first, so that a script that
-    imports OpenGL gets the one the harness renders with.
+    imports OpenGL gets the one the harness renders with.  A script that runs
+    longer than ``timeout`` seconds is a failure to load.
     """
     if backend is not None:
         select_backend(backend)
     from harness.loader import load_suite
 
-    suite = load_suite(scenes_dir)
+    suite = load_suite(scenes_dir, timeout)
     known = set(suite.names) | {f.name for f in suite.failures}
     unknown = [n for n in names if n not in known]
     if unknown:
@@ -79,23 +126,6 @@ def find_scene(suite: Suite, name: str) -> LoadedScene:
     raise UsageError(failure.message if failure else f"unknown scene {name!r}")
 
 
-def print_report(run: RunResult) -> None:
-    """One line per problem and per measured pair, and the scenes' notes."""
-    from harness.results import FAILING, Status
-
-    for scene in run.scenes:
-        if scene.error:
-            print(one_line(f"ERROR   {scene.scene}: {scene.error}"))
-        for frame in scene.frames:
-            if frame.status in FAILING:
-                print(one_line(frame.line()))
-        for check in scene.checks:
-            if check.status in FAILING or check.status == Status.MEASURED:
-                print(one_line(check.line()))
-        for note in scene.notes:
-            print(one_line(f"NOTE    {scene.scene}: {note}"))
-
-
 def invocation(args: argparse.Namespace) -> Invocation:
     """The program and suite options of this command line, for the hints it prints."""
     return Invocation(
@@ -104,3 +134,28 @@ def invocation(args: argparse.Namespace) -> Invocation:
         golden=getattr(args, "golden", DEFAULT_GOLDEN),
         backend=getattr(args, "backend", ""),
     )
+
+
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    loudness = parser.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-q", "--quiet", action="store_true", help="print only failures and the summary"
+    )
+    loudness.add_argument(
+        "-v", "--verbose", action="store_true", help="also print the table of measured checks"
+    )
+
+
+def print_report(run: RunResult, *, verbose: bool = False, quiet: bool = False) -> None:
+    """Each problem as a headline and indented details, the notes, then the measured checks."""
+    from harness.report_lines import report_lines
+
+    for line in report_lines(run, verbose=verbose, quiet=quiet):
+        print(one_line(line))
+
+
+def progress_for(suite: Suite, names: list[str], quiet: bool) -> Progress:
+    from harness.progress import Progress
+
+    frames = sum(len(s.scene.frames) for s in suite.scenes if not names or s.scene.name in names)
+    return Progress(frames, quiet=quiet)

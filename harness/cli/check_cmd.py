@@ -5,8 +5,20 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from harness.cli._common import add_suite_arguments, invocation, load_selected, print_report
+from harness.cli._common import (
+    add_output_arguments,
+    add_parallel_arguments,
+    add_suite_arguments,
+    invocation,
+    load_selected,
+    print_report,
+    progress_for,
+)
+
+if TYPE_CHECKING:
+    from harness.shard import Shard
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,33 +39,57 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="decode and compare every golden even when its hashes match the manifest "
         "(the fast path trusts the manifest)",
     )
+    add_parallel_arguments(parser)
+    parser.add_argument(
+        "--shard",
+        type=_shard,
+        metavar="K/N",
+        help="check only part K of N of the work (merge the parts with harness merge)",
+    )
+    parser.add_argument("--junit", type=Path, metavar="PATH", help="also write JUnit XML")
+    add_output_arguments(parser)
+
+
+def _shard(text: str) -> Shard:
+    from harness.shard import Shard
+
+    return Shard.parse(text)
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.dispatch import RunOptions, run_suite
     from harness.evidence import EvidenceFolder
-    from harness.golden import GoldenStore
-    from harness.render import shared_renderer
+    from harness.github import publish
+    from harness.junit import write_junit
     from harness.report import build_report, read_results
     from harness.results import summary_lines, write_results
-    from harness.runner import run_check
 
-    suite = load_selected(args.scenes, args.scenes_selected, args.backend)
+    suite = load_selected(args.scenes, args.scenes_selected, args.backend, args.timeout)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
-    result = run_check(
-        suite,
-        args.scenes_selected,
-        GoldenStore(args.golden),
-        shared_renderer(args.backend),
-        evidence,
+    options = RunOptions(
+        command="check",
+        golden=args.golden,
+        out=args.out,
+        backend=args.backend,
+        jobs=args.jobs,
+        timeout=args.timeout,
+        shard=args.shard,
         hints=replace(invocation(args), out=args.out),
         verify=args.verify,
     )
+    with progress_for(suite, args.scenes_selected, args.quiet) as progress:
+        result = run_suite(
+            suite, args.scenes_selected, options, on_scene=progress.scene, on_unit=progress.unit
+        )
     results_path = args.out / "results.json"
     write_results(result, results_path)
-    print_report(result)
+    if args.junit is not None:
+        write_junit(result, args.junit)
+    print_report(result, verbose=args.verbose, quiet=args.quiet)
     for line in summary_lines(result):
         print(line)
     print(f"results: {results_path}")
     print(f"report: {build_report([read_results(args.out)], args.out)}")
+    publish(result, args.out)
     return result.exit_code

@@ -7,8 +7,17 @@ it with are rendered too, and any failing check involving it refuses the update.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
-from harness.cli._common import add_suite_arguments, load_selected, print_report
+from harness.cli._common import (
+    add_output_arguments,
+    add_parallel_arguments,
+    add_suite_arguments,
+    invocation,
+    load_selected,
+    print_report,
+    progress_for,
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,10 +34,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="keep these goldens as the --backend's own variant (golden/@BACKEND/), "
         "leaving the shared ones alone; check then judges that backend against it",
     )
+    add_parallel_arguments(parser)
+    add_output_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness import journal
+    from harness.dispatch import RunOptions, run_suite
     from harness.golden import GoldenStore
+    from harness.lock import command_line, golden_lock
     from harness.render import shared_renderer
     from harness.results import summary_lines
     from harness.runner import run_update
@@ -36,20 +50,39 @@ def run(args: argparse.Namespace) -> int:
     from harness.variants import variant_store
 
     selection = Selection.parse(args.scenes_selected)
-    suite = load_selected(args.scenes, selection.scenes, args.backend)
+    suite = load_selected(args.scenes, selection.scenes, args.backend, args.timeout)
     for loaded in suite.scenes:
         selection.check_frames_exist(loaded.scene.name, [f.name for f in loaded.scene.frames])
     store = GoldenStore(args.golden)
     if args.variant:
         store = variant_store(store, args.backend)
-    result = run_update(
-        suite,
-        selection.scenes,
-        store,
-        shared_renderer(args.backend),
-        selection=selection,
-    )
-    print_report(result)
+    if args.jobs == 1:  # in this process, through the runner
+        result = run_update(
+            suite, selection.scenes, store, shared_renderer(args.backend), selection=selection
+        )
+    else:
+        options = RunOptions(
+            command="update",
+            golden=store.root,
+            out=None,
+            backend=args.backend,
+            jobs=args.jobs,
+            timeout=args.timeout,
+            hints=invocation(args),
+            selection=selection,
+        )
+        store.root.mkdir(parents=True, exist_ok=True)
+        with golden_lock(store.root, command=command_line()):
+            done = journal.recover(store.root)
+            with progress_for(suite, selection.scenes, args.quiet) as progress:
+                result = run_suite(
+                    suite, selection.scenes, options, on_scene=progress.scene, on_unit=progress.unit
+                )
+        if done and result.scenes:
+            first = result.scenes[0]
+            scenes = (replace(first, notes=(*first.notes, *done)), *result.scenes[1:])
+            result = replace(result, scenes=scenes)
+    print_report(result, verbose=args.verbose, quiet=args.quiet)
     for line in summary_lines(result):
         print(line)
     return result.exit_code

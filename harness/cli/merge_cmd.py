@@ -1,0 +1,43 @@
+"""Merge the out folders of a sharded check (--shard K/N) into one results.json and report."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness.errors import UsageError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("folders", nargs="+", type=Path, metavar="DIR", help="shards' out folders")
+    parser.add_argument(
+        "--out", type=Path, required=True, metavar="DIR", help="the merged folder (emptied)"
+    )
+    parser.add_argument(
+        "--golden",
+        type=Path,
+        default=Path("golden"),
+        metavar="DIR",
+        help="golden images, never written into (default: golden)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from harness.evidence import EvidenceFolder
+    from harness.merge import copy_evidence, merge, summary, write_merged
+    from harness.report import build_report, read_results
+
+    for folder in args.folders:
+        if folder.resolve() == args.out.resolve():
+            raise UsageError(f"--out {args.out}: is one of the folders being merged")
+    document = merge(args.folders, args.out)
+    evidence = EvidenceFolder(args.out, golden_root=args.golden)
+    evidence.reset()
+    copied = copy_evidence(args.folders, args.out)
+    path = write_merged(document, args.out)
+    page = build_report([read_results(args.out)], args.out)
+    print(summary(document))
+    print(f"merged {len(args.folders)} folders, {copied} evidence files: {path}")
+    print(f"report: {page}")
+    exit_code: int = document["exit_code"]
+    return exit_code

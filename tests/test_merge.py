@@ -1,0 +1,92 @@
+"""``harness merge``: shards of a check become the run one check would have made."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+from tests.conftest import Project, comparable
+
+
+@pytest.fixture
+def failing(project: Project) -> Project:
+    """Two scenes with goldens; one frame of each no longer matches, one is missing."""
+    project.write_scene("alpha", [0, 30, 60, 90])
+    project.write_scene("beta", [10, 20, 30])
+    project.write_script("broken", "raise RuntimeError('no')\n")
+    assert main(["update", "alpha", "beta", *project.args()]) == 0
+    project.write_scene("alpha", [0, 31, 60, 90, 120])
+    for suffix in (".png", ".depth.exr"):
+        shutil.copy(
+            project.golden / "beta" / f"a010{suffix}", project.golden / "beta" / f"a020{suffix}"
+        )
+    return project
+
+
+def check(project: Project, out: str, *extra: str) -> int:
+    return main(["check", *project.args("--out", str(project.root / out), *extra)])
+
+
+def results(folder: Path) -> dict[str, object]:
+    document: dict[str, object] = json.loads((folder / "results.json").read_text())
+    return document
+
+
+def test_merged_shards_are_the_unsharded_run(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    assert check(failing, "whole") == 1
+    assert check(failing, "one", "--shard", "1/2") == 1
+    check(failing, "two", "--shard", "2/2", "-j", "2")
+    capsys.readouterr()
+    status = main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "whole2")])
+    assert status == 1
+    merged = results(root / "whole2")
+    shards = merged.pop("shards")
+    assert [s["shard"] for s in shards] == ["1/2", "2/2"]  # type: ignore[attr-defined]
+    expected = json.loads(
+        (root / "whole" / "results.json")
+        .read_text()
+        .replace(str(root / "whole"), str(root / "whole2"))
+    )
+    assert comparable(merged) == comparable(expected)
+    assert "merge: 8 frames: 5 passed, 1 failed, 2 missing, 0 errors" in capsys.readouterr().out
+    for scene in merged["scenes"]:  # type: ignore[attr-defined]
+        for frame in scene["frames"]:
+            for path in frame["evidence"].values():
+                assert not isinstance(path, str) or Path(path).is_file(), path
+
+
+def test_shards_checked_against_different_goldens_are_refused(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    check(failing, "one", "--shard", "1/2")
+    manifest = failing.golden / "beta" / "manifest.json"
+    manifest.write_text(json.dumps(json.loads(manifest.read_text()), indent=1))
+    check(failing, "two", "--shard", "2/2")
+    capsys.readouterr()
+    status = main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "m")])
+    assert status == 2
+    assert "were checked against different goldens" in capsys.readouterr().err
+    assert not (root / "m").exists()
+
+
+def test_overlapping_or_missing_shards_are_refused(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    check(failing, "one", "--shard", "1/2")
+    shutil.copytree(root / "one", root / "again")
+    capsys.readouterr()
+    assert main(["merge", str(root / "one"), "--out", str(root / "m")]) == 2
+    assert "missing work: " in capsys.readouterr().err
+    assert main(["merge", str(root / "one"), str(root / "again"), "--out", str(root / "m")]) == 2
+    assert "both checked" in capsys.readouterr().err
+    assert main(["merge", str(root / "nothing"), "--out", str(root / "m")]) == 2
+    assert "results.json: not found" in capsys.readouterr().err

@@ -1,0 +1,82 @@
+"""harness.report_lines: a failure as a headline and details; measured checks as a table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from harness.compare import Metrics, Tolerance
+from harness.report_lines import measured_table, problem_lines, report_lines
+from harness.results import CheckResult, Evidence, FrameResult, RunResult, SceneResult, Status
+from harness.scene import Expect, ImageRef
+
+METRICS = Metrics(
+    differing_pixels=536, differing_fraction=0.00818, coverage_mismatch=0, max_color_error=245,
+    rms=11.868, psnr=26.6, ssim=0.97781, max_depth_error=0.577,
+)  # fmt: skip
+
+
+def failed_frame() -> FrameResult:
+    return FrameResult(
+        scene="spin",
+        frame="outside_135",
+        status=Status.FAIL,
+        tolerance=Tolerance(),
+        message="536 pixels differ (> 0)",
+        metrics=METRICS,
+        evidence=Evidence(golden=Path("g.png"), actual=Path("a.png"), diff=Path("d.png")),
+    )
+
+
+def measured(gap: float) -> CheckResult:
+    return CheckResult(
+        scene="slerp",
+        first=ImageRef("t1", "slerp"),
+        second=ImageRef("t1", "nlerp"),
+        expect=Expect.MEASURE,
+        status=Status.MEASURED,
+        tolerance=Tolerance(),
+        rotation_gap_deg=gap,
+        metrics=METRICS,
+    )
+
+
+def test_a_failure_is_a_headline_and_indented_details() -> None:
+    assert problem_lines(failed_frame()) == [
+        "FAIL    spin/outside_135",
+        "        536 pixels differ (> 0)",
+        "        " + METRICS.summary(),
+        "        golden       g.png",
+        "        actual       a.png",
+        "        diff         d.png",
+    ]
+
+
+def test_the_one_line_form_stays_for_the_plugin() -> None:
+    line = failed_frame().line()
+    assert line.startswith("FAIL    spin/outside_135  differing=536px")
+    assert "\n" not in line
+
+
+def test_measured_checks_are_counted_unless_verbose_and_quiet_leaves_out_notes() -> None:
+    scene = SceneResult(
+        scene="slerp",
+        script="s.py",
+        frames=(failed_frame(),),
+        checks=(measured(3.4), measured(29.01)),
+        notes=("a note",),
+    )
+    run = RunResult(command="check", scenes=(scene,), provenance=None)
+    plain = report_lines(run)
+    assert plain[-2:] == [
+        "NOTE    slerp: a note",
+        "2 measured checks (not judged): shown with --verbose",
+    ]
+    assert report_lines(run, verbose=True)[-3:] == measured_table([measured(3.4), measured(29.01)])
+    assert report_lines(run, quiet=True) == problem_lines(failed_frame())
+
+
+def test_the_measured_table_aligns_its_columns() -> None:
+    table = measured_table([measured(3.4), measured(29.01)])
+    assert table[0].split() == ["measured", "gap°", "differ%", "ssim"]
+    assert table[1].split() == ["slerp:", "t1:slerp", "~", "t1:nlerp", "3.40", "0.82", "0.9778"]
+    assert len({len(row) for row in table}) == 1
