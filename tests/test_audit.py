@@ -162,7 +162,7 @@ def test_update_refuses_a_clipped_frame_naming_it(
     project.write_script("orbit", ORBIT.format(far=FAR_LEFT, exempt=""))
     assert main(["update", *project.args()]) == 1
     out = capsys.readouterr().out
-    assert "FAIL    orbit/gone  audit: clipped" in out
+    assert "FAIL    orbit/gone\n        audit: clipped" in out
     assert "exempt 'gone' with a reason" in out
     assert "goldens not written" in out
     assert not (project.golden / "orbit").exists()

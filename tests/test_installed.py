@@ -31,7 +31,7 @@ def test_the_cli_stops_with_one_line(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     # a fresh renderer (not the process's shared one, which exists already) checks first
-    monkeypatch.setattr("harness.cli.render_cmd.shared_renderer", PyrenderRenderer)
+    monkeypatch.setattr("harness.render.shared_renderer", PyrenderRenderer)
     monkeypatch.setattr("harness.installed.metadata.version", lambda name: "3.1.0")
     assert main(["render", "spin", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
