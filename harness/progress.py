@@ -1,11 +1,11 @@
 """Progress of a run for people and for CI logs.
 
-On a terminal, one tqdm bar counts frames as their work units come back,
-with the scene being rendered beside it; tqdm is chosen over rich because
-it is one small package with no dependencies of its own, draws on stderr
-(stdout stays the report), and does nothing a CI log would show as noise.
-Off a terminal, a line per scene as it finishes, flushed, so logs stream.
-``--quiet`` shows neither.
+On a terminal (stderr is one), one tqdm bar on stderr counts frames as their
+work units come back, with the scene being rendered beside it; tqdm is
+chosen over rich because it is one small package with no dependencies of
+its own and draws on stderr, so stdout stays the report.  Off a terminal, a
+line per scene on stdout as it finishes, flushed, so CI logs stream (and
+stderr stays for errors).  ``--quiet`` shows neither.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import sys
 from types import TracebackType
 from typing import IO, Any
 
+from harness.oneline import one_line
 from harness.results import SceneResult
 from harness.workers import UnitOutcome, UnitTask
 
@@ -22,13 +23,13 @@ class Progress:
     """Hears units and scenes finish (:func:`harness.dispatch.run_suite`'s callbacks)."""
 
     def __init__(self, frames: int, *, quiet: bool = False, stream: IO[str] | None = None) -> None:
-        self.stream = stream or sys.stderr
+        self.stream = stream or sys.stdout
         self.quiet = quiet
         self.bar: Any = None
-        if not quiet and self.stream.isatty():
+        if not quiet and stream is None and sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=frames, unit="frame", file=self.stream, leave=False)
+            self.bar = tqdm(total=frames, unit="frame", file=sys.stderr, leave=False)
 
     def __enter__(self) -> Progress:
         return self
@@ -50,7 +51,7 @@ class Progress:
     def scene(self, result: SceneResult) -> None:
         if self.quiet or self.bar is not None:
             return
-        print(scene_line(result), file=self.stream, flush=True)
+        print(one_line(scene_line(result)), file=self.stream, flush=True)
 
 
 def scene_line(result: SceneResult) -> str:

@@ -125,7 +125,15 @@ def _run(task: UnitTask) -> UnitOutcome:
         evidence = None
         if task.out is not None:
             evidence = EvidenceFolder(Path(task.out), golden_root=store.root)
-        result = check_scene(part, Path(task.script), store, renderer, evidence, hints=task.hints)
+        result = check_scene(
+            part,
+            Path(task.script),
+            store,
+            renderer,
+            evidence,
+            hints=task.hints,
+            verify=task.verify,
+        )
         renders: tuple[PrimaryRender, ...] = ()
     else:
         book = CheckBook(part, None)

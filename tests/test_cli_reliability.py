@@ -64,7 +64,7 @@ def test_a_system_exit_inside_a_command_is_not_a_pass(
     def leave(*args: object, **kwargs: object) -> None:
         raise SystemExit(0)
 
-    monkeypatch.setattr("harness.runner.run_check", leave)
+    monkeypatch.setattr("harness.dispatch.run_suite", leave)
     status, _, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: SystemExit" in err
@@ -437,14 +437,16 @@ def test_every_error_is_one_line_even_from_libpng_and_odd_names(
     png.write_bytes(data[: start + 20] + bytes(50) + data[start + 70 :])  # libpng complains
     project.write_script("evil\nname\x1b[2J", "raise ValueError('two\\nlines\\x1b[31m')\n")
     capfd.readouterr()
-    status = main(["check", *project.args("--out", str(project.out))])
+    status = main(["check", "--quiet", *project.args("--out", str(project.out))])
     out, err = capfd.readouterr()
     assert status == 1
     assert err == ""  # nothing from libpng on the terminal
     lines = out.splitlines()
-    assert len(lines) == 5, out  # two errors, the summary, the results and report paths
+    headlines = [line for line in lines if not line.startswith(" ")]
+    assert len(headlines) == 5, out  # two errors, the summary, the results and report paths
     assert "\x1b" not in out
-    png_line = next(line for line in lines if "tiny/a040" in line)
+    start = lines.index("ERROR   tiny/a040")  # the frame's headline, then its details
+    png_line = lines[start + 1]
     assert "corrupt or truncated: PNG read error" in png_line
     assert any("evil | name\\x1b[2J" in line and "two | lines\\x1b[31m" in line for line in lines)
 

@@ -35,8 +35,9 @@ def check(project: Project, capsys: pytest.CaptureFixture[str], *extra: str) -> 
 def test_off_a_terminal_each_scene_is_a_line_as_it_finishes(
     regressed: Project, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    _, err = check(regressed, capsys)
-    assert err.splitlines() == [
+    out, err = check(regressed, capsys)
+    assert err == ""
+    assert out.splitlines()[:2] == [
         "slerp: pass, 9 frames, 36 checks",
         "tiny: fail, 4 frames (2 not passing), 12 checks",
     ]
@@ -59,6 +60,7 @@ def test_quiet_prints_only_failures_and_the_summary(
 ) -> None:
     out, err = check(regressed, capsys, "--quiet")
     assert err == ""
+    assert "slerp: pass" not in out
     headlines = [line for line in out.splitlines() if not line.startswith(" ")]
     assert headlines[:2] == ["FAIL    tiny/a040", "MISSING tiny/a120"]
     assert headlines[2].startswith("check: 13 frames: 11 passed, 1 failed, 1 missing")

@@ -151,7 +151,8 @@ def print_report(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
     from harness.report_lines import report_lines
 
     for line in report_lines(run, verbose=verbose, quiet=quiet):
-        print(one_line(line))
+        indent = line[: len(line) - len(line.lstrip(" "))]  # a detail line keeps its indent
+        print(indent + one_line(line))
 
 
 def progress_for(suite: Suite, names: list[str], quiet: bool) -> Progress:
