@@ -41,7 +41,7 @@ from harness.scene import Scene
 SCENE = Scene(
     name="gen{index:02d}",
     frames=[
-        Pose(name=f"f{{i:03d}}", rotation=AxisAngle(axis=(1, {index} + 1, 0.5), angle=3 * i),
+        Pose(name=f"f{{i:03d}}", rotation=AxisAngle(axis=(1, {index} + 1, 0.5), angle=20 + 3 * i),
              pivot=(0.2, -0.1, 0.05 * {index}))
         for i in range({frames})
     ],
