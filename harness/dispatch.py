@@ -151,6 +151,29 @@ def run_suite(
     )
 
 
+TASKS_PER_WORKER = 2  # a scene is cut into at most this many tasks per worker
+
+
+def _chunks(units: list[WorkUnit], pieces: int) -> list[list[WorkUnit]]:
+    """``units`` in declared order, cut into at most ``pieces`` runs of about equal renders.
+
+    A task costs a golden manifest read and a sub-scene; a unit is often one
+    frame, so units travel to workers in runs, enough of them to keep every
+    worker busy.
+    """
+    total = sum(u.renders for u in units)
+    size = max(1, -(-total // max(1, pieces)))  # renders a run, rounded up
+    runs: list[list[WorkUnit]] = []
+    load = 0
+    for unit in units:
+        if not runs or load >= size:
+            runs.append([])
+            load = 0
+        runs[-1].append(unit)
+        load += unit.renders
+    return runs
+
+
 def unit_task(
     loaded: LoadedScene,
     frames: tuple[str, ...],
@@ -192,11 +215,13 @@ class SceneRun:
     ) -> None:
         self.loaded, self.units, self.options, self.store = loaded, units, options, store
         self.named = named  # update: only these frames' goldens are written
-        groups = [u.frames for u in units]
-        if worker_count(options.jobs) == 1 or named is not None:  # one task for the scene
-            order = [f.name for f in loaded.scene.frames]
-            chosen = {f for group in groups for f in group}
-            groups = [tuple(f for f in order if f in chosen)] if groups else []
+        jobs = worker_count(options.jobs)
+        pieces = 1 if jobs == 1 or named is not None else TASKS_PER_WORKER * jobs
+        order = [f.name for f in loaded.scene.frames]
+        groups = []
+        for chunk in _chunks(units, pieces):
+            chosen = {f for unit in chunk for f in unit.frames}
+            groups.append(tuple(f for f in order if f in chosen))
         self.tasks = [unit_task(loaded, frames, options, named) for frames in groups]
         self.parts: dict[str, SceneResult] = {}
         self.staging: SceneUpdate | None = None
