@@ -10,12 +10,12 @@
 
 from __future__ import annotations
 
-import ast
 import os
 from collections.abc import Mapping
 from pathlib import Path
 
 from harness.results import FAILING, CheckResult, FrameResult, RunResult, summary_lines
+from harness.script_lines import declaration_line
 
 
 def publish(run: RunResult, out: Path | None, environ: Mapping[str, str] = os.environ) -> None:
@@ -87,16 +87,7 @@ def _location(script: str) -> str:
     """``file=scenes/x.py,line=N,`` (N: the ``SCENE =`` line), or nothing without a script."""
     if not script:
         return ""
-    path = Path(script)
-    line = 1
-    try:
-        for node in ast.parse(path.read_text(encoding="utf-8")).body:
-            targets = getattr(node, "targets", None) or [getattr(node, "target", None)]
-            if any(isinstance(t, ast.Name) and t.id == "SCENE" for t in targets):
-                line = node.lineno
-    except (OSError, SyntaxError, UnicodeDecodeError, ValueError):
-        pass
-    return f"file={_escape_property(script)},line={line},"
+    return f"file={_escape_property(script)},line={declaration_line(script)},"
 
 
 def _cell(text: str) -> str:

@@ -28,6 +28,7 @@ from harness.explain import Explanation
 from harness.golden import UpdateOutcome
 from harness.provenance import Provenance
 from harness.scene import Expect, ImageRef
+from harness.script_lines import declaration_line
 
 if TYPE_CHECKING:
     from harness.shard import WorkRecord
@@ -276,6 +277,7 @@ class SceneResult:
             "checks": [c.to_dict() for c in self.checks],
             "description": self.description,
             "exempt": dict(self.exempt),
+            "line": declaration_line(self.script),
         }
 
 

@@ -382,9 +382,15 @@ def test_a_scene_counts_its_update_only_when_written() -> None:
     assert record["removed"] == ["c"]
 
 
-def test_scene_record_ends_with_its_description_and_exemptions() -> None:
-    record = SceneResult(scene="s", script="s.py", description="What s shows.").to_dict()
-    assert list(record)[-2:] == ["description", "exempt"]
+def test_scene_record_ends_with_its_description_exemptions_and_declaration_line(
+    tmp_path: Path,
+) -> None:
+    script = tmp_path / "s.py"
+    script.write_text('"""What s shows."""\n\nfrom x import y\n\nSCENE = y(\n    name="s",\n)\n')
+    record = SceneResult(scene="s", script=str(script), description="What s shows.").to_dict()
+    assert list(record)[-3:] == ["description", "exempt", "line"]
+    assert record["line"] == 5  # the SCENE = line
+    assert SceneResult(scene="s", script=str(tmp_path / "gone.py")).to_dict()["line"] == 1
     assert record["description"] == "What s shows."
     assert record["status"] == "pass"
     assert SceneResult(scene="s", script="", error="x").to_dict()["status"] == "error"

@@ -146,6 +146,7 @@ def _source_view(file: ResultsFile) -> SourceView:
 def _cards(file: ResultsFile, link: Link, picture: Picture) -> Iterable[Card]:
     for scene in file.document["scenes"]:
         name, script = str(scene.get("scene", "")), str(scene.get("script", ""))
+        line = scene.get("line") if isinstance(scene.get("line"), int) else None
         if scene.get("error"):
             yield Card(
                 id=_id("scene", name),
@@ -155,16 +156,22 @@ def _cards(file: ResultsFile, link: Link, picture: Picture) -> Iterable[Card]:
                 status="error",
                 message=str(scene["error"]),
                 script=script,
+                line=line,
                 source=str(file.path),
             )
         for frame in scene.get("frames", []):
-            yield _frame_card(file, frame, script, link, picture)
+            yield _frame_card(file, frame, script, line, link, picture)
         for check in scene.get("checks", []):
-            yield _check_card(file, check, script, link, picture)
+            yield _check_card(file, check, script, line, link, picture)
 
 
 def _frame_card(
-    file: ResultsFile, record: dict[str, Any], script: str, link: Link, picture: Picture
+    file: ResultsFile,
+    record: dict[str, Any],
+    script: str,
+    line: int | None,
+    link: Link,
+    picture: Picture,
 ) -> Card:
     scene, frame, status = str(record["scene"]), str(record["frame"]), str(record["status"])
     card = Card(
@@ -175,7 +182,7 @@ def _frame_card(
         status=status,
         message=str(record.get("message", "")),
         script=script,
-        line=record.get("line") if isinstance(record.get("line"), int) else None,
+        line=line,
         source=str(file.path),
     )
     if status == "pass":
@@ -212,7 +219,12 @@ def _frame_card(
 
 
 def _check_card(
-    file: ResultsFile, record: dict[str, Any], script: str, link: Link, picture: Picture
+    file: ResultsFile,
+    record: dict[str, Any],
+    script: str,
+    line: int | None,
+    link: Link,
+    picture: Picture,
 ) -> Card:
     scene, status = str(record["scene"]), str(record["status"])
     first, second, expect = str(record["first"]), str(record["second"]), str(record["expect"])
@@ -227,7 +239,7 @@ def _check_card(
         message=str(record.get("message", "")),
         expect=expect,
         script=script,
-        line=record.get("line") if isinstance(record.get("line"), int) else None,
+        line=line,
         rotation_gap="" if gap is None or record.get("identical") else f"{gap:.4f}°",
         source=str(file.path),
     )
