@@ -9,12 +9,22 @@ and ``render``'s): the folder is never inside ``golden/`` nor holds it, and
 it is only ever emptied if it is empty or carries the marker file this
 module writes, so pointing ``--out`` at a folder of your own is refused
 rather than wiped.
+
+The render a frame keeps is written as a golden is (:mod:`harness.image_files`),
+so its file hash in ``results.json`` does not depend on how evidence is
+encoded.  Every other picture is written by :mod:`harness.quick_png`: they
+are written on every run (three for each measured check) and never
+committed, so speed is worth more than their exact bytes.  A run writes each
+image once: the same image kept again (one frame's image in several checks)
+is a hard link to the first file (a copy where links cannot be made).
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import shutil
+import weakref
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,6 +33,7 @@ from harness.errors import UsageError
 from harness.golden import DEPTH_SUFFIX
 from harness.image import RenderedImage
 from harness.image_files import write_exr, write_png
+from harness.quick_png import write_quick_png
 from harness.results import Evidence, ImageHashes
 
 MARKER = ".harness-output"
@@ -60,9 +71,14 @@ class EvidenceFolder:
     def __init__(self, root: Path, *, golden_root: Path) -> None:
         claim_output_folder(root, golden_root=golden_root)
         self.root = root
+        # the file each image's colour went to this run, while the image lives
+        self._written: weakref.WeakKeyDictionary[RenderedImage, Path] = (
+            weakref.WeakKeyDictionary()
+        )
 
     def reset(self) -> None:
         """Empty the folder (it is ours) and mark it."""
+        self._written.clear()
         reset_output_folder(self.root)
 
     def frame(
@@ -79,17 +95,21 @@ class EvidenceFolder:
         hashes of their pixels and files; ``.expected.png`` and ``.diff.png``
         when there is a golden to compare with.
         """
-        pictures = self.pair(scene, name, actual, expected, tolerance)
         color_path, depth_path = actual_files(self.root, scene, name)
-        assert pictures.actual == color_path
+        color_path.parent.mkdir(parents=True, exist_ok=True)
+        write_png(color_path, actual.color)
         write_exr(depth_path, actual.depth)
         hashes = ImageHashes(
             color_sha256=actual.color_sha256,
             depth_sha256=actual.depth_sha256,
-            png_sha256=file_sha256(pictures.actual),
+            png_sha256=file_sha256(color_path),
             exr_sha256=file_sha256(depth_path),
         )
-        return replace(pictures, actual_depth=depth_path, actual_hashes=hashes)
+        kept = Evidence(actual=color_path, actual_depth=depth_path, actual_hashes=hashes)
+        if expected is None:
+            return kept
+        golden, diff = self._against(color_path.parent, name, actual, expected, tolerance)
+        return replace(kept, golden=golden, diff=diff)
 
     def pair(
         self,
@@ -101,16 +121,39 @@ class EvidenceFolder:
     ) -> Evidence:
         """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given."""
         actual_path, _ = actual_files(self.root, scene, name)
-        folder = actual_path.parent
-        folder.mkdir(parents=True, exist_ok=True)
-        write_png(actual_path, actual.color)
+        self._picture(actual_path, actual)
         if expected is None:
             return Evidence(actual=actual_path)
+        golden, diff = self._against(actual_path.parent, name, actual, expected, tolerance)
+        return Evidence(golden=golden, actual=actual_path, diff=diff)
+
+    def _against(
+        self,
+        folder: Path,
+        name: str,
+        actual: RenderedImage,
+        expected: RenderedImage,
+        tolerance: Tolerance,
+    ) -> tuple[Path, Path]:
+        """Write ``<name>.expected.png`` and ``<name>.diff.png`` in ``folder``."""
         expected_path = folder / f"{name}.expected.png"
         diff_path = folder / f"{name}.diff.png"
-        write_png(expected_path, expected.color)
-        write_png(diff_path, diff_image(actual, expected, tolerance))
-        return Evidence(golden=expected_path, actual=actual_path, diff=diff_path)
+        self._picture(expected_path, expected)
+        write_quick_png(diff_path, diff_image(actual, expected, tolerance))
+        return expected_path, diff_path
+
+    def _picture(self, path: Path, image: RenderedImage) -> None:
+        """Write ``image``'s colour to ``path``, linking the file it went to before if any."""
+        earlier = self._written.get(image)
+        if earlier is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.link(earlier, path)
+                return
+            except OSError:
+                pass  # no hard links here (or the first file is gone): write it again
+        write_quick_png(path, image.color)
+        self._written[image] = path
 
 
 def actual_files(root: Path, scene: str, name: str) -> tuple[Path, Path]:

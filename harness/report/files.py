@@ -1,32 +1,42 @@
-"""Reading evidence images and writing the pictures a report adds, with OpenImageIO.
+"""Reading evidence images (with OpenImageIO) and writing the pictures a report adds.
 
-Kept apart from :mod:`harness.images` on purpose: a report reads what any
-``check`` left behind, and answers ``None`` for a file it cannot read rather
-than stopping the whole report.
+Kept apart from :mod:`harness.image_files` on purpose: a report reads what
+any ``check`` left behind, and answers ``None`` for a file it cannot read
+rather than stopping the whole report.  OpenImageIO is imported only when a
+file is decoded: the report of a passing run decodes none (a PNG's size
+comes from its header), so the ``check`` that builds it need not load it.
 """
 
 from __future__ import annotations
 
 import base64
 import struct
-import zlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import OpenImageIO as oiio
 from numpy.typing import NDArray
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+from harness.quick_png import PNG_SIGNATURE, png_bytes, write_quick_png
+
+if TYPE_CHECKING:
+    import OpenImageIO as oiio
+
+__all__ = ["data_uri", "png_bytes", "png_size", "png_uri", "read_depth", "read_rgb", "write_rgb"]
 
 
 def read_rgb(path: Path) -> NDArray[np.uint8] | None:
     """``(H, W, 3) uint8``, or ``None`` if the file is absent, unreadable or not RGB."""
+    import OpenImageIO as oiio
+
     pixels = _read(path, oiio.UINT8)
     return None if pixels is None or pixels.shape[-1] != 3 else pixels.astype(np.uint8)
 
 
 def read_depth(path: Path) -> NDArray[np.float32] | None:
     """``(H, W) float32``, or ``None`` if the file is absent, unreadable or not one channel."""
+    import OpenImageIO as oiio
+
     pixels = _read(path, oiio.FLOAT)
     return None if pixels is None or pixels.shape[-1] != 1 else pixels[..., 0].astype(np.float32)
 
@@ -44,37 +54,9 @@ def png_size(path: Path) -> tuple[int, int] | None:
     return (width, height) if width and height else None
 
 
-def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
-    """``(H, W, 3) uint8`` as a PNG file: 8-bit RGB, no filter, zlib level 1.
-
-    The report's own pictures are written this way because it is several
-    times faster than a general encoder at default settings (the pictures
-    are mostly flat), and a report of many failures writes one per frame.
-    """
-    height, width, channels = pixels.shape
-    if channels != 3:
-        raise ValueError(f"expected (H, W, 3) RGB, got {pixels.shape}")
-    rows = np.zeros((height, 1 + width * 3), dtype=np.uint8)  # filter byte 0: none
-    rows[:, 1:] = pixels.reshape(height, width * 3)
-    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    return b"".join(
-        (
-            PNG_SIGNATURE,
-            _chunk(b"IHDR", header),
-            _chunk(b"IDAT", zlib.compress(rows.tobytes(), 1)),
-            _chunk(b"IEND", b""),
-        )
-    )
-
-
-def _chunk(kind: bytes, data: bytes) -> bytes:
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-
 def write_rgb(path: Path, pixels: NDArray[np.uint8]) -> None:
-    """Write ``(H, W, 3) uint8`` as PNG (:func:`png_bytes`), making the folder."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(png_bytes(pixels))
+    """Write ``(H, W, 3) uint8`` as PNG (:func:`harness.quick_png.png_bytes`), making the folder."""
+    write_quick_png(path, pixels)
 
 
 def data_uri(path: Path) -> str:
@@ -88,6 +70,8 @@ def png_uri(data: bytes, kind: str = "image/png") -> str:
 
 
 def _read(path: Path, pixel_type: oiio.BASETYPE) -> NDArray[np.generic] | None:
+    import OpenImageIO as oiio
+
     if not path.is_file():
         return None
     image = oiio.ImageInput.open(str(path))
