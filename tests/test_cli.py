@@ -576,6 +576,41 @@ def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None
     assert "scipy.stats" not in loaded
 
 
+def test_a_passing_check_with_evidence_loads_no_openimageio(
+    capsys: pytest.CaptureFixture[str], project: Project, tmp_path: Path
+) -> None:
+    """Evidence pictures and the report of a passing run need no image library."""
+    project.write_script(
+        "pair",
+        """
+        from harness.frames import Pose
+        from harness.rotations import AxisAngle
+        from harness.scene import Scene, measure
+
+        SCENE = Scene(
+            name="pair",
+            size=(64, 64),
+            frames=[Pose(name=f"a{angle}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle))
+                    for angle in (0, 40)],
+            checks=[measure("a0", "a40")],
+        )
+        """,
+    )
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    argv = ["check", *project.args("--out", str(project.out))]
+    loaded = modules_loaded_by(tmp_path, f"from harness.cli import main; main({argv!r})")
+    document = json.loads((project.out / "results.json").read_text())
+    assert document["exit_code"] == 0
+    measured = [c for c in document["scenes"][0]["checks"] if c["status"] == "measured"]
+    assert len(measured) == 1
+    for kind in ("golden", "actual", "diff"):
+        assert Path(measured[0]["evidence"][kind]).is_file()
+    assert (project.out / "index.html").is_file()
+    assert "harness.report" in loaded
+    assert "OpenImageIO" not in loaded
+
+
 def test_deleted_goldens_are_recreated_byte_for_byte(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
