@@ -72,9 +72,7 @@ class EvidenceFolder:
         claim_output_folder(root, golden_root=golden_root)
         self.root = root
         # the file each image's colour went to this run, while the image lives
-        self._written: weakref.WeakKeyDictionary[RenderedImage, Path] = (
-            weakref.WeakKeyDictionary()
-        )
+        self._written: weakref.WeakKeyDictionary[RenderedImage, Path] = weakref.WeakKeyDictionary()
 
     def reset(self) -> None:
         """Empty the folder (it is ours) and mark it."""

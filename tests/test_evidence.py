@@ -97,7 +97,8 @@ def test_a_kept_render_is_written_as_a_golden_is_and_its_hashes_are_its_files(
     folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
     folder.reset()
     found = folder.frame("spin", "f1", image(200), image(100), Tolerance())
-    assert found.actual is not None and found.actual_hashes is not None
+    assert found.actual is not None
+    assert found.actual_hashes is not None
     reference = tmp_path / "reference.png"
     write_png(reference, image(200).color)  # the encoding goldens get
     assert found.actual.read_bytes() == reference.read_bytes()
@@ -110,13 +111,15 @@ def test_an_image_kept_by_several_checks_is_written_once(tmp_path: Path) -> None
     shared, first, second = image(100), image(150), image(200)
     one = folder.pair("spin", "a__vs__b", first, shared, Tolerance())
     two = folder.pair("spin", "a__vs__c", second, shared, Tolerance())
-    assert one.golden is not None and two.golden is not None
+    assert one.golden is not None
+    assert two.golden is not None
     assert one.golden != two.golden  # each check names its own file ...
     assert one.golden.samefile(two.golden)  # ... and the second is a link to the first
     for kept in (one, two):
         assert kept.golden is not None
         np.testing.assert_array_equal(read_png(kept.golden)[0], shared.color)
-    assert one.actual is not None and two.actual is not None
+    assert one.actual is not None
+    assert two.actual is not None
     assert not one.actual.samefile(two.actual)  # other images: files of their own
     np.testing.assert_array_equal(read_png(two.actual)[0], second.color)
 
@@ -126,6 +129,7 @@ def test_equal_pixels_of_another_image_are_written_again(tmp_path: Path) -> None
     folder.reset()
     one = folder.pair("spin", "a", image(100), None, Tolerance())
     two = folder.pair("spin", "b", image(100), None, Tolerance())
-    assert one.actual is not None and two.actual is not None
+    assert one.actual is not None
+    assert two.actual is not None
     assert not one.actual.samefile(two.actual)
     assert one.actual.read_bytes() == two.actual.read_bytes()
