@@ -149,9 +149,17 @@ def blockwise(
     component (each of the ``width`` components contiguous) and returned as
     a view in the requested shape: writing the components that way is what
     makes the kernels fast, and it is an ordinary numpy array to the caller.
+
+    One element (a single quaternion, as every frame of a scene poses) is
+    handed to the kernel as numpy scalars rather than one-element rows: the
+    same IEEE operations in the same order, so the same bits, without most
+    of numpy's per-call overhead on tiny arrays.
     """
     count = int(np.prod(leading, dtype=np.int64))
     flat = [_flatten(a, leading, count) for a in inputs]
+    if count == 1:
+        results = kernel(*(list(f[0]) for f in flat))
+        return np.array(results, dtype=np.float64).reshape(*leading, width)
     components = np.empty((width, count))
     for start in range(0, count, BLOCK):
         stop = min(start + BLOCK, count)

@@ -485,3 +485,32 @@ def test_norm_drift_over_many_compositions() -> None:
 def test_bad_input_names_the_argument(call: Callable[[], object], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         call()
+
+
+# --------------------------------------------------------------- one quaternion, the same bits
+def test_one_quaternion_gives_the_bits_it_gives_inside_an_array() -> None:
+    """A single quaternion takes the kernels' scalar path (``_arrays.blockwise``); a
+    scene's frames, their goldens and the bit-identical agreement checks rely on it
+    giving exactly what the same quaternion gives among many."""
+    rng = np.random.default_rng(17)
+    qs = Quaternion(rng.normal(size=(64, 4)))
+    others = Quaternion(rng.normal(size=(64, 4)))
+    # near gimbal lock and at it, for the Euler angles' branch
+    locked = Quaternion.from_euler(rng.uniform(-180, 180, 8), [90.0, -90.0] * 4, 0.0)
+    points = rng.normal(size=(64, 3))
+    batch: dict[str, Callable[[Quaternion, Quaternion, np.ndarray], np.ndarray]] = {
+        "product": lambda q, o, p: (q * o).wxyz,
+        "rotate": lambda q, o, p: q.rotate(p),
+        "to_matrix": lambda q, o, p: q.to_matrix(),
+        "from_matrix": lambda q, o, p: Quaternion.from_matrix(q.to_matrix()).wxyz,
+        "to_euler": lambda q, o, p: np.stack(q.to_euler(), axis=-1),
+        "rotation_about": lambda q, o, p: rotation_about(q, p),
+    }
+    for name, operation in batch.items():
+        many = operation(qs, others, points)
+        for i in range(len(many)):
+            one = operation(qs[i], others[i], points[i])
+            assert one.tobytes() == np.ascontiguousarray(many[i]).tobytes(), (name, i)
+    many = np.stack(locked.to_euler(), axis=-1)
+    for i in range(len(many)):
+        assert np.stack(locked[i].to_euler()).tobytes() == many[i].tobytes()
