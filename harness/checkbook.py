@@ -91,7 +91,9 @@ class CheckBook:
         evidence = Evidence()
         if status in (Status.FAIL, Status.MEASURED) and self.evidence is not None:
             name = f"{_file_label(check.first)}__vs__{_file_label(check.second)}"
-            evidence = self.evidence.pair(self.scene.name, name, second, first, tolerance)
+            evidence = self.evidence.pair(
+                self.scene.name, name, second, first, tolerance, comparison.classes
+            )
         return replace(
             result,
             status=status,

@@ -16,8 +16,9 @@ do not decide.
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -95,13 +96,19 @@ class Comparison:
     metrics: Metrics
     tolerance: Tolerance
     reasons: tuple[str, ...]
+    #: The pixels' classification the verdict was read from, for :func:`diff_image`
+    #: (``None`` from a rule that classifies otherwise).
+    classes: PixelClasses | None = field(default=None, repr=False, compare=False)
 
 
 def compare(actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance) -> Comparison:
     """Measure ``actual`` against ``expected`` and judge it with ``tolerance``."""
-    metrics = compute_metrics(actual, expected, tolerance)
+    classes = classify(actual, expected, tolerance)
+    metrics = compute_metrics(actual, expected, tolerance, classes)
     reasons = _reasons(metrics.differing_pixels, metrics.max_depth_error, tolerance)
-    return Comparison(passed=not reasons, metrics=metrics, tolerance=tolerance, reasons=reasons)
+    return Comparison(
+        passed=not reasons, metrics=metrics, tolerance=tolerance, reasons=reasons, classes=classes
+    )
 
 
 def rejections(
@@ -166,10 +173,15 @@ def classify(actual: RenderedImage, expected: RenderedImage, tolerance: Toleranc
 
 
 def compute_metrics(
-    actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
+    actual: RenderedImage,
+    expected: RenderedImage,
+    tolerance: Tolerance,
+    classes: PixelClasses | None = None,
 ) -> Metrics:
-    """All metrics of ``actual`` against ``expected``; SSIM and PSNR are scikit-image's."""
-    classes = classify(actual, expected, tolerance)
+    """All metrics of ``actual`` against ``expected``; SSIM and PSNR are scikit-image's.
+    ``classes``: the pair's :func:`classify`, if already computed."""
+    if classes is None:
+        classes = classify(actual, expected, tolerance)
     difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
     squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
     box = _bounding_box(classes.color_error > 0)  # changed_box(expected.color, actual.color)
@@ -284,17 +296,46 @@ def structural_similarity_where_changed(
 
 
 def diff_image(
-    actual: RenderedImage, expected: RenderedImage, tolerance: Tolerance
+    actual: RenderedImage,
+    expected: RenderedImage,
+    tolerance: Tolerance,
+    classes: PixelClasses | None = None,
 ) -> NDArray[np.uint8]:
-    """A picture of where two frames differ, ``(H, W, 3) uint8``, from :func:`classify`.
+    """A picture of where two frames differ, ``(H, W, 3) uint8``, from :func:`classify`
+    (``classes``, if the pair has been classified already).
 
-    The expected frame is shown dimmed and grey; pixels that differ in
-    colour or coverage are magenta, and pixels whose depth alone is out of
-    tolerance are cyan.
+    The expected frame is shown dimmed and grey (the mean of its channels
+    times 0.35, truncated); pixels that differ in colour or coverage are
+    magenta, and pixels whose depth alone is out of tolerance are cyan.
     """
-    classes = classify(actual, expected, tolerance)
-    grey = expected.color.astype(np.float32).mean(axis=-1) * 0.35
-    picture = np.repeat(grey[..., None], 3, axis=-1).astype(np.uint8)
-    picture[classes.depth_only] = (0, 255, 255)
-    picture[classes.differing] = (255, 0, 255)
-    return picture
+    if classes is None:
+        classes = classify(actual, expected, tolerance)
+    color = expected.color
+    shade = color[..., 0].astype(np.uint16)  # the channel sum picks the grey (_palette)
+    shade += color[..., 1]
+    shade += color[..., 2]
+    np.putmask(shade, classes.depth_only, _DEPTH_ONLY)
+    np.putmask(shade, classes.differing, _DIFFERING)
+    return np.take(_palette(), shade, axis=0)
+
+
+_DEPTH_ONLY, _DIFFERING = 3 * 255 + 1, 3 * 255 + 2  # the palette's entries after the greys
+
+
+@functools.cache
+def _palette() -> NDArray[np.uint8]:
+    """The colours of :func:`diff_image`, ``(768, 3) uint8``: the dimmed grey of every
+    channel sum 0–765, then cyan and magenta.
+
+    The grey is defined by float32 arithmetic on each pixel
+    (``color.astype(np.float32).mean(axis=-1) * 0.35``, truncated).  A
+    pixel's mean depends on its channel sum alone (a float32 sum of three
+    integers below 2²⁴ is exact in any order), so the same arithmetic on one
+    pixel of each sum gives every grey, and a lookup replaces it.
+    """
+    sums = np.arange(3 * 255 + 1)
+    channels = np.stack([sums.clip(0, 255), (sums - 255).clip(0, 255), (sums - 510).clip(0, 255)])
+    pixels = channels.T.astype(np.uint8)
+    grey = np.asarray(pixels.astype(np.float32).mean(axis=-1) * 0.35).astype(np.uint8)
+    marks = np.array([(0, 255, 255), (255, 0, 255)], dtype=np.uint8)
+    return np.concatenate([np.repeat(grey[:, None], 3, axis=1), marks])

@@ -28,7 +28,7 @@ import weakref
 from dataclasses import replace
 from pathlib import Path
 
-from harness.compare import Tolerance, diff_image
+from harness.compare import PixelClasses, Tolerance, diff_image
 from harness.errors import UsageError
 from harness.golden import DEPTH_SUFFIX
 from harness.image import RenderedImage
@@ -116,13 +116,15 @@ class EvidenceFolder:
         actual: RenderedImage,
         expected: RenderedImage | None,
         tolerance: Tolerance,
+        classes: PixelClasses | None = None,
     ) -> Evidence:
-        """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given."""
+        """Write ``<scene>/<name>.actual.png``; ``.expected.png`` and ``.diff.png`` if given
+        (from ``classes``, the pair's :func:`~harness.compare.classify`, if at hand)."""
         actual_path, _ = actual_files(self.root, scene, name)
         self._picture(actual_path, actual)
         if expected is None:
             return Evidence(actual=actual_path)
-        golden, diff = self._against(actual_path.parent, name, actual, expected, tolerance)
+        golden, diff = self._against(actual_path.parent, name, actual, expected, tolerance, classes)
         return Evidence(golden=golden, actual=actual_path, diff=diff)
 
     def _against(
@@ -132,12 +134,13 @@ class EvidenceFolder:
         actual: RenderedImage,
         expected: RenderedImage,
         tolerance: Tolerance,
+        classes: PixelClasses | None = None,
     ) -> tuple[Path, Path]:
         """Write ``<name>.expected.png`` and ``<name>.diff.png`` in ``folder``."""
         expected_path = folder / f"{name}.expected.png"
         diff_path = folder / f"{name}.diff.png"
         self._picture(expected_path, expected)
-        write_quick_png(diff_path, diff_image(actual, expected, tolerance))
+        write_quick_png(diff_path, diff_image(actual, expected, tolerance, classes))
         return expected_path, diff_path
 
     def _picture(self, path: Path, image: RenderedImage) -> None:

@@ -11,6 +11,7 @@ import pytest
 from harness.compare import (
     Tolerance,
     changed_box,
+    classify,
     compare,
     diff_image,
     peak_signal_noise_ratio_where_changed,
@@ -180,3 +181,30 @@ def test_changed_box_is_tight() -> None:
     second[3, 7, 1] = 5
     second[11, 2, 0] = 9
     assert changed_box(first, second) == (3, 12, 2, 8)
+
+
+def test_the_diff_picture_is_the_dimmed_grey_of_its_definition_with_marks() -> None:
+    """diff_image looks its greys up; they are the float32 arithmetic that defines them."""
+    rng = np.random.default_rng(23)
+    color = rng.integers(0, 256, size=(40, 50, 3), dtype=np.uint8)
+    color[0, :3] = [(0, 0, 0), (255, 255, 255), (255, 255, 254)]  # the ends of the range
+    depth = rng.uniform(1.0, 2.0, size=(40, 50)).astype(np.float32)
+    depth[:5] = 0.0  # background
+    expected = RenderedImage(color=color, depth=depth)
+    moved = color.copy()
+    moved[10:20, 10:20] = rng.integers(0, 256, size=(10, 10, 3), dtype=np.uint8)
+    deeper = depth + np.where(rng.random(depth.shape) < 0.2, 1e-3, 0.0).astype(np.float32)
+    actual = RenderedImage(color=moved, depth=deeper)
+    tolerance = Tolerance(color_threshold=20)
+    classes = classify(actual, expected, tolerance)
+    grey = (color.astype(np.float32).mean(axis=-1) * 0.35).astype(np.uint8)
+    want = np.repeat(grey[..., None], 3, axis=-1)
+    want[classes.depth_only] = (0, 255, 255)
+    want[classes.differing] = (255, 0, 255)
+    assert classes.depth_only.any()
+    assert classes.differing.any()
+    np.testing.assert_array_equal(diff_image(actual, expected, tolerance), want)
+    np.testing.assert_array_equal(diff_image(actual, expected, tolerance, classes), want)
+    comparison = compare(actual, expected, tolerance)
+    assert comparison.classes is not None
+    np.testing.assert_array_equal(comparison.classes.differing, classes.differing)
