@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -26,6 +26,7 @@ from harness.report.files import data_uri, png_bytes, png_uri, write_rgb
 from harness.report.sources import ResultsFile
 
 PAGE = "index.html"
+TEMPLATES = "templates"
 ASSETS = ("report.css", "report.js")
 #: Pictures the report computes (depth differences) go here, beside the page.
 PICTURES = "report-files"
@@ -68,9 +69,19 @@ def render_page(report: Report, *, self_contained: bool) -> str:
 
 @functools.cache
 def _environment() -> jinja2.Environment:
-    """One environment a process: compiling the templates is most of a small report's cost."""
+    """One environment a process, its templates precompiled (:mod:`harness.report.precompiled`):
+    compiling them is most of a small report's cost."""
+    from harness.report.precompiled import PrecompiledLoader, read_compiled
+
+    return source_environment(lambda sources: PrecompiledLoader(sources, read_compiled()))
+
+
+def source_environment(
+    wrap: Callable[[jinja2.BaseLoader], jinja2.BaseLoader] = lambda sources: sources,
+) -> jinja2.Environment:
+    """The report's environment, its templates read from :data:`TEMPLATES` through ``wrap``."""
     return jinja2.Environment(
-        loader=jinja2.PackageLoader("harness.report", "templates"),
+        loader=wrap(jinja2.PackageLoader("harness.report", TEMPLATES)),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
