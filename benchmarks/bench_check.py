@@ -30,6 +30,12 @@ and taking medians; min, median and max are printed.  Sections:
 ``memory`` Peak traced memory of ``check`` against the number of frames
            (goal: it does not grow with it).
 
+Both processes run with Python's bytecode cache on, kept in the benchmark's
+temporary folder, as an installed package has it: where the environment
+sets ``PYTHONDONTWRITEBYTECODE`` (this machine does), every run of the
+harness would otherwise compile its modules from source (about 45 ms),
+which no installed harness pays.  The warm-up run of each pair fills it.
+
 The table at the end is the README's.
 """
 
@@ -434,6 +440,8 @@ def main() -> None:
     table: list[str] = []
     with tempfile.TemporaryDirectory() as scratch:
         work = Path(scratch)
+        ENVIRONMENT.pop("PYTHONDONTWRITEBYTECODE", None)
+        ENVIRONMENT["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
         if "whole" in args.only:
             table += whole_process(args, work)
         if "first" in args.only:

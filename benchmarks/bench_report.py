@@ -208,7 +208,8 @@ def main() -> None:
         checked = best_of(args.repeat, lambda: quiet(["check", *real, "--out", str(passing)]))
         passing_files = [read_results(passing)]
 
-        def cold_build() -> None:  # as a check process pays it: templates compiled afresh
+        def cold_build() -> None:  # as a check process pays it: a fresh environment, whose
+            # templates load from their precompiled code (harness.report.precompiled)
             report_page._environment.cache_clear()
             build_report(passing_files, passing)
 
