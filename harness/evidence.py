@@ -90,8 +90,10 @@ class EvidenceFolder:
         """A frame's render, kept so that ``accept`` can promote it.
 
         ``<scene>/<name>.actual.png`` and ``.actual.depth.exr``, with the
-        hashes of their pixels and files; ``.expected.png`` and ``.diff.png``
-        when there is a golden to compare with.
+        hashes of their pixels and files; ``.expected.png``,
+        ``.expected.depth.exr`` and ``.diff.png`` when there is a golden to
+        compare with, so that the out folder alone (a downloaded CI artifact)
+        shows the depth difference too.
         """
         color_path, depth_path = actual_files(self.root, scene, name)
         color_path.parent.mkdir(parents=True, exist_ok=True)
@@ -107,6 +109,7 @@ class EvidenceFolder:
         if expected is None:
             return kept
         golden, diff = self._against(color_path.parent, name, actual, expected, tolerance)
+        write_exr(color_path.parent / f"{name}.expected{DEPTH_SUFFIX}", expected.depth)
         return replace(kept, golden=golden, diff=diff)
 
     def pair(

@@ -105,9 +105,12 @@ class PyrenderRenderer:
 
     @property
     def provenance(self) -> Provenance:
-        """Read from a live GL context once."""
+        """Read from a live GL context once: one that exists, else one of the default
+        scene size, which the first scene then renders in (no extra context)."""
         if self._provenance is None:
-            target = next(iter(self._targets.values()), None) or self._target((16, 16))
+            from harness.scene import DEFAULT_SIZE
+
+            target = next(iter(self._targets.values()), None) or self._target(DEFAULT_SIZE)
             target.offscreen._platform.make_current()
             self._provenance = collect_provenance(self._backend)
         return self._provenance

@@ -12,7 +12,7 @@ from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
 from harness.evidence import MARKER, EvidenceFolder
 from harness.image import RenderedImage
-from harness.image_files import read_png, write_png
+from harness.image_files import read_exr, read_png, write_png
 
 
 def image(value: int) -> RenderedImage:
@@ -89,6 +89,9 @@ def test_frame_with_a_golden_writes_actual_expected_and_diff(tmp_path: Path) -> 
     np.testing.assert_array_equal(
         read_png(found.diff)[0], diff_image(actual, expected, Tolerance())
     )
+    # the golden's depth too, so that a downloaded out folder alone shows the depth difference
+    kept_depth = tmp_path / "out" / "spin" / "f1.expected.depth.exr"
+    np.testing.assert_array_equal(read_exr(kept_depth), expected.depth)
 
 
 def test_a_kept_render_is_written_as_a_golden_is_and_its_hashes_are_its_files(

@@ -202,7 +202,8 @@ def test_evidence_is_found_in_a_moved_artifact(tmp_path: Path) -> None:
     card = next(c for c in view(read_results(moved)).cards if c.name == "a040")
     assert card.images.both
     assert card.images.boxes
-    assert not card.images.depth  # the golden depth went with golden/: that view is left out
+    # the artifact keeps the golden's depth too, so the depth-difference view is there
+    assert card.images.depth == "tiny/a040.depth-difference.png"
 
 
 def test_a_measured_check_shows_both_images_and_explains_nothing(tmp_path: Path) -> None:
