@@ -143,10 +143,20 @@ def _source_view(file: ResultsFile) -> SourceView:
     )
 
 
+@dataclass(frozen=True, kw_only=True)
+class _Origin:
+    """Where a scene's records come from: the results file, the script and its ``SCENE =`` line."""
+
+    file: ResultsFile
+    script: str
+    line: int | None
+
+
 def _cards(file: ResultsFile, link: Link, picture: Picture) -> Iterable[Card]:
     for scene in file.document["scenes"]:
         name, script = str(scene.get("scene", "")), str(scene.get("script", ""))
         line = scene.get("line") if isinstance(scene.get("line"), int) else None
+        origin = _Origin(file=file, script=script, line=line)
         if scene.get("error"):
             yield Card(
                 id=_id("scene", name),
@@ -160,19 +170,13 @@ def _cards(file: ResultsFile, link: Link, picture: Picture) -> Iterable[Card]:
                 source=str(file.path),
             )
         for frame in scene.get("frames", []):
-            yield _frame_card(file, frame, script, line, link, picture)
+            yield _frame_card(origin, frame, link, picture)
         for check in scene.get("checks", []):
-            yield _check_card(file, check, script, line, link, picture)
+            yield _check_card(origin, check, link, picture)
 
 
-def _frame_card(
-    file: ResultsFile,
-    record: dict[str, Any],
-    script: str,
-    line: int | None,
-    link: Link,
-    picture: Picture,
-) -> Card:
+def _frame_card(origin: _Origin, record: dict[str, Any], link: Link, picture: Picture) -> Card:
+    file = origin.file
     scene, frame, status = str(record["scene"]), str(record["frame"]), str(record["status"])
     card = Card(
         id=_id("frame", scene, frame),
@@ -181,8 +185,8 @@ def _frame_card(
         name=frame,
         status=status,
         message=str(record.get("message", "")),
-        script=script,
-        line=line,
+        script=origin.script,
+        line=origin.line,
         source=str(file.path),
     )
     if status == "pass":
@@ -218,14 +222,8 @@ def _frame_card(
     )
 
 
-def _check_card(
-    file: ResultsFile,
-    record: dict[str, Any],
-    script: str,
-    line: int | None,
-    link: Link,
-    picture: Picture,
-) -> Card:
+def _check_card(origin: _Origin, record: dict[str, Any], link: Link, picture: Picture) -> Card:
+    file = origin.file
     scene, status = str(record["scene"]), str(record["status"])
     first, second, expect = str(record["first"]), str(record["second"]), str(record["expect"])
     name = _check_name(record)
@@ -238,8 +236,8 @@ def _check_card(
         status=status,
         message=str(record.get("message", "")),
         expect=expect,
-        script=script,
-        line=line,
+        script=origin.script,
+        line=origin.line,
         rotation_gap="" if gap is None or record.get("identical") else f"{gap:.4f}°",
         source=str(file.path),
     )
