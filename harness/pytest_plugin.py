@@ -35,27 +35,22 @@ from __future__ import annotations
 import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
 from harness.backend import BACKENDS, default_backend, select_backend
-from harness.dispatch import RunOptions, SceneRun, plan, unit_task
 from harness.errors import HarnessError
-from harness.evidence import EvidenceFolder
-from harness.golden import GoldenStore
-from harness.installed import require_pyopengl
-from harness.invocation import Invocation
-from harness.loader import LoadedScene, Suite, load_suite
-from harness.merge import copy_evidence, merge, read_shard, write_merged
 from harness.oneline import one_line
-from harness.provenance import Provenance
-from harness.report import build_report, read_results
-from harness.results import FAILING, CheckResult, FrameResult, RunResult, SceneResult, write_results
-from harness.shard import PlannedScene, WorkRecord, goldens_digest
 from harness.timeout import DEFAULT_TIMEOUT
-from harness.units import reassemble
-from harness.workers import failed_unit, remember_scene, run_unit
+
+# The rest of the harness (numpy with it) is imported where it is used, so that an
+# xdist controller, which collects and runs nothing, starts its workers without it.
+if TYPE_CHECKING:
+    from harness.loader import LoadedScene, Suite
+    from harness.provenance import Provenance
+    from harness.results import CheckResult, FrameResult, RunResult, SceneResult
+    from harness.shard import PlannedScene
 
 OPTIONS = {
     "harness_scenes": ("scene scripts folder (default: scenes)", "scenes"),
@@ -121,6 +116,8 @@ def pytest_configure(config: pytest.Config) -> None:
         )
     _timeout(config)
     if _setting(config, "harness_out") and _worker_id(config) is None:
+        from harness.evidence import EvidenceFolder
+
         try:  # the controller empties it before any xdist worker starts
             EvidenceFolder(
                 _path(config, "harness_out"), golden_root=_path(config, "harness_golden")
@@ -138,6 +135,8 @@ class FrameOutcome:
     error: str = ""
 
     def problems(self) -> list[str]:
+        from harness.results import FAILING
+
         lines = [self.error] if self.error else []
         results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
         lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
@@ -150,12 +149,14 @@ class FrameOutcome:
             pytest.fail("\n".join(problems), pytrace=False)
 
 
-_SUITE = pytest.StashKey[Suite | str]()
+_SUITE = pytest.StashKey["Suite | str"]()
 
 
 def _suite(config: pytest.Config) -> Suite | str:
     """The scene scripts, loaded once per pytest run (at collection), or why they cannot be."""
     if _SUITE not in config.stash:
+        from harness.loader import load_suite
+
         select_backend(_setting(config, "harness_backend"))  # before any script imports OpenGL
         try:
             config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"), _timeout(config))
@@ -191,6 +192,9 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating)."""
     if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
         return
+    from harness.dispatch import plan
+    from harness.installed import require_pyopengl
+
     suite = _suite(config)
     if isinstance(suite, str):
         raise pytest.UsageError(suite)
@@ -236,6 +240,12 @@ class _Session:
     """
 
     def __init__(self, config: pytest.Config, out: Path) -> None:
+        from harness.dispatch import RunOptions, plan
+        from harness.evidence import EvidenceFolder
+        from harness.golden import GoldenStore
+        from harness.invocation import Invocation
+        from harness.loader import Suite
+
         suite = _suite(config)
         assert isinstance(suite, Suite), "reported at collection"
         self.suite, self.out = suite, out
@@ -292,6 +302,9 @@ class _Session:
         return FrameOutcome(frame=mine, checks=checks, error=error)
 
     def _check(self, loaded: LoadedScene, planned: PlannedScene, frame: str) -> SceneResult:
+        from harness.dispatch import unit_task
+        from harness.workers import failed_unit, remember_scene, run_unit
+
         unit = next(u for u in planned.units if frame in u.frames)
         parts = self.parts.setdefault(planned.scene, {})
         if unit.key not in parts:
@@ -305,6 +318,9 @@ class _Session:
         return parts[unit.key]
 
     def _update(self, loaded: LoadedScene, planned: PlannedScene) -> SceneResult:
+        from harness.dispatch import SceneRun
+        from harness.workers import remember_scene, run_unit
+
         if planned.scene not in self.updates:
             selected = frozenset(f for f in planned.frames if f"{planned.scene}/{f}" in self.wanted)
             named = None if len(selected) == len(planned.frames) else selected
@@ -319,6 +335,10 @@ class _Session:
 
     def finish(self) -> RunResult:
         """The session's run, as ``check`` would record it, written to ``results.json``."""
+        from harness.results import RunResult, SceneResult, write_results
+        from harness.shard import WorkRecord, goldens_digest
+        from harness.units import reassemble
+
         scenes = [
             SceneResult(scene=f.name, script=str(f.script), error=f.message)
             for f in self.suite.failures
@@ -395,6 +415,8 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     if harness is not None:
         harness.finish()
         if _worker_id(config) is None:
+            from harness.report import build_report, read_results
+
             build_report([read_results(harness.out)], harness.out)
     workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
     if _worker_id(config) is None and workers is not None and workers.is_dir():
@@ -408,6 +430,9 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
 
 def _merge_workers(workers: Path) -> None:
     """The xdist workers' folders (of a check) become ``--harness-out`` itself."""
+    from harness.merge import copy_evidence, merge, read_shard, write_merged
+    from harness.report import build_report, read_results
+
     out = workers.parent
     folders = sorted(p for p in workers.iterdir() if (p / "results.json").is_file())
     documents = [read_shard(folder).document for folder in folders]

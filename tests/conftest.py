@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 import textwrap
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
-from hypothesis import settings
 
-from harness.golden import GoldenStore
-from harness.loader import Suite, load_suite
-
-settings.register_profile("default", max_examples=200, deadline=None)
-# In CI the examples are derived from each test's name: a landing never hangs on
-# a new random draw; run locally to explore.
-settings.register_profile("ci", max_examples=200, deadline=None, derandomize=True)
-settings.load_profile("ci" if os.environ.get("CI") else "default")
+if TYPE_CHECKING:  # imported where used: a pytest run that needs neither does not pay for them
+    from harness.golden import GoldenStore
+    from harness.loader import Suite
 
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -43,12 +36,16 @@ SCENE = Scene(
 @pytest.fixture(scope="session")
 def suite() -> Suite:
     """The project's own scenes."""
+    from harness.loader import load_suite
+
     return load_suite(ROOT / "scenes")
 
 
 @pytest.fixture(scope="session")
 def store() -> GoldenStore:
     """The project's committed goldens (read only: tests never write here)."""
+    from harness.golden import GoldenStore
+
     return GoldenStore(ROOT / "golden")
 
 

@@ -1,11 +1,26 @@
-"""Hypothesis strategies and seeded samples shared by the math tests."""
+"""Hypothesis strategies and seeded samples shared by the math tests.
+
+Importing this module loads the project's Hypothesis profile: 200 examples,
+no deadline, and in CI (``CI`` set) examples derived from each test's name,
+so a landing never hangs on a new random draw (run locally to explore).
+Every test module that uses Hypothesis imports from here, before its tests
+are decorated (``tests/test_strategies.py`` holds this), so that a pytest run
+without them never imports Hypothesis (about 0.2 s a process).
+"""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from harness.quaternion import Quaternion
+
+settings.register_profile("default", max_examples=200, deadline=None)
+settings.register_profile("ci", max_examples=200, deadline=None, derandomize=True)
+settings.load_profile("ci" if os.environ.get("CI") else "default")
 
 finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from hypothesis import given
 from hypothesis import strategies as st
 
+import tests.strategies  # noqa: F401  (loads the project's Hypothesis profile)
 from harness.oneline import one_line
 
 

@@ -95,6 +95,21 @@ def test_importing_harness_never_imports_pytest_or_opengl() -> None:
     assert result.returncode == 0, result.stdout
 
 
+
+def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> None:
+    """An xdist controller loads the plugin but collects and runs nothing: it starts its
+    workers without paying for numpy or the harness's modules (about 0.25 s)."""
+    code = (
+        "import sys, harness.pytest_plugin; "
+        "bad = [m for m in ('numpy', 'harness.dispatch', 'harness.report') if m in sys.modules]; "
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 0, result.stdout
+
+
 LINKED = """
 from harness.frames import Pose
 from harness.rotations import AxisAngle
