@@ -1,8 +1,6 @@
 """``python -m harness``: the same as the ``harness`` command, and hints say so."""
 
-import sys
-
-from harness.cli import main
+from harness.cli import end_process, main
 from harness.invocation import python_m_harness
 
-sys.exit(main(program=python_m_harness()))
+end_process(main(program=python_m_harness()))

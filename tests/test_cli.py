@@ -524,6 +524,30 @@ def test_internal_errors_are_one_line_not_a_traceback(
     assert os.environ.get("PYOPENGL_PLATFORM") == "osmesa"
 
 
+# ---------------------------------------------------------------- the end of the process
+def test_the_command_ends_its_process_with_main_s_status_and_all_of_its_output(
+    project: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``python -m harness`` skips the interpreter's teardown (:func:`end_process`): what
+    it printed into a pipe (block-buffered) still arrives whole, and its status is main's."""
+    for angles, name in (([0, 40, 90], "spin"), ([0, 10, 20, 30], "turn")):
+        project.write_scene(name, angles)
+    environment = {**os.environ, "PYTHONPATH": str(ROOT)}
+    absent = str(project.root / "absent")
+    for argv in (["list", "--frames", *project.args()], ["check", "--scenes", absent]):
+        expected = run(capsys, *argv)
+        done = subprocess.run(
+            [sys.executable, "-m", "harness", *argv],
+            capture_output=True,
+            text=True,
+            env=environment,
+            check=False,
+        )
+        assert (done.returncode, done.stdout, done.stderr) == expected
+        assert expected[1] or expected[2]  # something was printed, and arrived
+    assert expected[0] == 2  # the second command is refused: a status other than 0 survives
+
+
 # ---------------------------------------------------------------- what each command imports
 HEAVY = {"numpy", "pyrender", "OpenGL", "trimesh", "scipy", "skimage", "OpenImageIO"}
 

@@ -68,6 +68,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def console_main() -> NoReturn:
+    """The ``harness`` command: :func:`main` on ``sys.argv``, then :func:`end_process`."""
+    end_process(main())
+
+
+def end_process(status: int) -> NoReturn:
+    """End the process with ``status`` once the output is flushed, skipping the
+    interpreter's teardown, as mypy's ``hard_exit`` does.
+
+    By then every file the command wrote is closed and every worker process
+    joined; what is left is freeing each object of pyrender, trimesh, scipy
+    and the GL context one by one, and the garbage collector's last passes
+    over them: 0.15–0.25 s a process on this project's machine, which nothing
+    needs.  :func:`main` itself returns (tests and embedding callers keep
+    their interpreter).
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a reader that left, or a closed stream
+            pass
+    os._exit(status)
+
+
 def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> int:
     """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status.
 
