@@ -13,6 +13,7 @@ neither numpy nor anything that renders or reads images.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 from collections.abc import Sequence
@@ -85,10 +86,8 @@ def end_process(status: int) -> NoReturn:
     their interpreter).
     """
     for stream in (sys.stdout, sys.stderr):
-        try:
+        with contextlib.suppress(OSError, ValueError):  # a reader that left, a closed stream
             stream.flush()
-        except (OSError, ValueError):  # a reader that left, or a closed stream
-            pass
     os._exit(status)
 
 
