@@ -95,7 +95,6 @@ def test_importing_harness_never_imports_pytest_or_opengl() -> None:
     assert result.returncode == 0, result.stdout
 
 
-
 def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> None:
     """An xdist controller loads the plugin but collects and runs nothing: it starts its
     workers without paying for numpy or the harness's modules (about 0.25 s)."""
