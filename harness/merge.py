@@ -49,7 +49,8 @@ class ShardRun:
         return f"{self.folder} (shard {self.work['shard'] or 'all'})"
 
 
-def read_shard(folder: Path) -> ShardRun:
+def read_shard(folder: Path, command: str = "check") -> ShardRun:
+    """``folder``'s results, which must be those of ``command``."""
     path = folder / RESULTS
     try:
         document = json.loads(path.read_text(encoding="utf-8"))
@@ -57,25 +58,37 @@ def read_shard(folder: Path) -> ShardRun:
         raise MergeError(f"{path}: not found; is {folder} the --out folder of a check?") from None
     except (OSError, ValueError) as exc:
         raise MergeError(f"{path}: cannot be read as JSON: {exc}") from None
-    if not isinstance(document, dict) or document.get("command") != "check":
-        raise MergeError(f"{path}: not the results of harness check")
+    if not isinstance(document, dict) or document.get("command") != command:
+        raise MergeError(f"{path}: not the results of harness {command}")
     if not isinstance(document.get("work"), dict):
         raise MergeError(f"{path}: records no work (written by an older harness?)")
     return ShardRun(folder=folder, document=document)
 
 
-def merge(folders: Sequence[Path], out: Path, *, partial: bool = False) -> dict[str, Any]:
+def merge(
+    folders: Sequence[Path],
+    out: Path,
+    *,
+    partial: bool = False,
+    command: str = "check",
+    goldens_sha256: str | None = None,
+) -> dict[str, Any]:
     """The merged ``results.json`` document of ``folders``; ``out`` is where it will live.
 
     ``partial`` accepts units that no folder ran (a pytest session stopped
     early): they are left out, and so are scenes none of whose units ran.
+    ``command`` ``"update"`` merges the folders of one update split by
+    scene (pytest-xdist's workers, :mod:`harness.pytest_plugin`): each
+    wrote the goldens of its own scenes, so their digests differ by design,
+    and ``goldens_sha256``, the digest of the goldens once all have landed,
+    is recorded instead.
     """
-    shards = [read_shard(folder) for folder in folders]
+    shards = [read_shard(folder, command) for folder in folders]
     first = shards[0]
     for shard in shards[1:]:
         if shard.work["plan"] != first.work["plan"]:
             raise MergeError(f"{shard.label} and {first.label} planned different work")
-        if shard.work["goldens_sha256"] != first.work["goldens_sha256"]:
+        if command == "check" and shard.work["goldens_sha256"] != first.work["goldens_sha256"]:
             raise MergeError(
                 f"{shard.label} and {first.label} were checked against different goldens"
             )
@@ -113,14 +126,14 @@ def merge(folders: Sequence[Path], out: Path, *, partial: bool = False) -> dict[
     work = {
         "shard": None,
         "out": str(out),
-        "goldens_sha256": first.work["goldens_sha256"],
+        "goldens_sha256": goldens_sha256 or first.work["goldens_sha256"],
         "plan": first.work["plan"],
         "units": [key for key in keys if key in owner],
         "failures": [n for sh in shards for n in sh.work["failures"]],
     }
     return {
         "schema": first.document["schema"],
-        "command": "check",
+        "command": command,
         "exit_code": exit_code,
         "summary": tally(frames, checks, [bool(s["error"]) for s in merged_scenes]),
         "provenance": provenance,

@@ -23,7 +23,8 @@ unit, :mod:`harness.units`); under pytest-xdist each unit is an
 ``xdist_group`` (a whole scene with ``--harness-update``) and ``-n N``
 schedules by group, so no frame is rendered twice.  Each xdist worker
 writes its own folder, and the controller merges them into
-``--harness-out`` at the end of the session (:mod:`harness.merge`).
+``--harness-out`` at the end of the session (:mod:`harness.merge`), an
+update's as a check's; what a test prints names the merged files.
 
 JUnit XML (``--junitxml``): each frame's metrics and status are properties
 of its test case; its evidence paths are printed as ``[[ATTACHMENT|path]]``
@@ -109,6 +110,9 @@ def _worker_id(config: pytest.Config) -> str | None:
 
 def pytest_configure(config: pytest.Config) -> None:
     """Settings that are wrong stop the session with one line, before any test runs."""
+    workerinput: dict[str, Any] = getattr(config, "workerinput", {})
+    if workerinput.get(_GROUPED):  # see pytest_configure_node
+        config.option.loadgroup = True
     backend = _setting(config, "harness_backend")
     if backend not in BACKENDS:
         raise pytest.UsageError(
@@ -133,6 +137,9 @@ class FrameOutcome:
     frame: FrameResult | None
     checks: tuple[CheckResult, ...]
     error: str = ""
+    #: An xdist worker's folder and ``--harness-out``, where its evidence is merged at the
+    #: end of the session: the paths a test prints name the files where they will be.
+    moved: tuple[Path, Path] | None = None
 
     def problems(self) -> list[str]:
         from harness.results import FAILING
@@ -140,7 +147,14 @@ class FrameOutcome:
         lines = [self.error] if self.error else []
         results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
         lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
-        return [one_line(line) for line in lines]
+        return [one_line(self.where(line)) for line in lines]
+
+    def where(self, text: str) -> str:
+        """``text`` with the paths into a worker's folder pointing where it is merged."""
+        if self.moved is None:
+            return text
+        worker, out = self.moved
+        return text.replace(f"{worker}/", f"{out}/")
 
     def assert_ok(self) -> None:
         __tracebackhide__ = True
@@ -174,9 +188,28 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
         return
     params = [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
     params += [(f.name, "") for f in suite.failures]
-    metafunc.parametrize(
-        "harness_frame", params, ids=[f"{s}/{f}" if f else s for s, f in params], indirect=True
-    )
+    ids = [f"{s}/{f}" if f else s for s, f in params]
+    if getattr(metafunc.config.option, "loadgroup", False):  # a worker scheduled by group
+        groups = _groups(metafunc.config, suite)
+        ids = [f"{i}@{groups.get(i, i.partition('/')[0])}" for i in ids]
+    metafunc.parametrize("harness_frame", params, ids=ids, indirect=True)
+
+
+_GROUPS = pytest.StashKey[dict[str, str]]()
+
+
+def _groups(config: pytest.Config, suite: Suite) -> dict[str, str]:
+    """Each ``scene/frame``'s xdist group: its work unit, or its scene when updating."""
+    if _GROUPS not in config.stash:
+        from harness.dispatch import plan
+
+        config.stash[_GROUPS] = {
+            f"{u.scene}/{f}": u.scene if _updating(config) else u.key
+            for s in plan(suite, [])
+            for u in s.units
+            for f in u.frames
+        }
+    return config.stash[_GROUPS]
 
 
 def _param(item: pytest.Item) -> tuple[str, str] | None:
@@ -189,10 +222,10 @@ def _param(item: pytest.Item) -> tuple[str, str] | None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating)."""
+    """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating);
+    the scheduler reads the group from the test's id (:mod:`harness.unit_scheduling`)."""
     if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
         return
-    from harness.dispatch import plan
     from harness.installed import require_pyopengl
 
     suite = _suite(config)
@@ -202,13 +235,12 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         require_pyopengl()
     except HarnessError as exc:
         raise pytest.UsageError(str(exc)) from None
-    unit_of = {f"{u.scene}/{f}": u for s in plan(suite, []) for u in s.units for f in u.frames}
+    groups = _groups(config, suite)
     for item in items:
         param = _param(item)
         if param is not None:
-            unit = unit_of.get("/".join(param))
-            group = param[0] if unit is None or _updating(config) else unit.key
-            item.add_marker(pytest.mark.xdist_group(group))
+            name = "/".join(param)
+            item.add_marker(pytest.mark.xdist_group(groups.get(name, param[0])))
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
@@ -223,12 +255,24 @@ _SESSION = pytest.StashKey["_Session"]()
 
 @pytest.hookimpl(optionalhook=True)
 def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
-    """``-n N`` (``--dist load``) schedules by group, so a unit's frames share a worker."""
-    if config.getoption("dist") != "load":
+    """``-n N`` (``--dist load`` or ``loadgroup``) schedules by work unit, so a unit's frames
+    share a worker (:mod:`harness.unit_scheduling`)."""
+    if config.getoption("dist") not in ("load", "loadgroup"):
         return None
-    from xdist.scheduler import LoadGroupScheduling
+    from harness.unit_scheduling import UnitScheduling
 
-    return LoadGroupScheduling(config, log)
+    return UnitScheduling(config, log)
+
+
+_GROUPED = "harness_grouped"  # in an xdist worker's input: name tests by their group
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node: Any) -> None:
+    """A worker of ``--dist load`` names its tests by group, as one of ``--dist loadgroup``
+    does (see :func:`pytest_generate_tests`)."""
+    if node.config.getoption("dist") == "load":
+        node.workerinput[_GROUPED] = True
 
 
 class _Session:
@@ -249,6 +293,8 @@ class _Session:
         suite = _suite(config)
         assert isinstance(suite, Suite), "reported at collection"
         self.suite, self.out = suite, out
+        merged_into = _path(config, "harness_out") if _setting(config, "harness_out") else None
+        self.moved = (out, merged_into) if merged_into not in (None, out) else None
         self.store = GoldenStore(_path(config, "harness_golden"))
         self.update = _updating(config)
         EvidenceFolder(out, golden_root=self.store.root).reset()
@@ -262,7 +308,7 @@ class _Session:
                 scenes=_path(config, "harness_scenes"),
                 golden=self.store.root,
                 backend=_setting(config, "harness_backend"),
-                out=out if _setting(config, "harness_out") else None,  # a folder to accept from
+                out=merged_into,  # the folder to accept from, once a worker's is merged
             ),
         )
         wanted = {f"{s}/{f}" for s, f in config.stash.get(_SELECTED, [])}
@@ -394,7 +440,7 @@ def harness_session(
 @pytest.fixture
 def harness_frame(request: pytest.FixtureRequest, harness_session: _Session) -> FrameOutcome:
     scene, frame = request.param
-    outcome = harness_session.outcome(scene, frame)
+    outcome = replace(harness_session.outcome(scene, frame), moved=harness_session.moved)
     record = request.node.user_properties
     if outcome.frame is not None:
         record.append(("harness_status", str(outcome.frame.status)))
@@ -404,7 +450,7 @@ def harness_frame(request: pytest.FixtureRequest, harness_session: _Session) -> 
         if result is None:
             continue
         for path in result.evidence.paths().values():
-            print(f"[[ATTACHMENT|{path.resolve()}]]")
+            print(f"[[ATTACHMENT|{outcome.where(str(path.resolve()))}]]")
     return outcome
 
 
@@ -421,24 +467,31 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
     if _worker_id(config) is None and workers is not None and workers.is_dir():
         try:
-            _merge_workers(workers)
+            _merge_workers(workers, _path(config, "harness_golden"), update=_updating(config))
         except HarnessError as exc:  # reported, not an internal error of the session
             reporter = config.pluginmanager.get_plugin("terminalreporter")
             if reporter is not None:
                 reporter.write_line(f"harness: workers' results not merged: {exc}", red=True)
 
 
-def _merge_workers(workers: Path) -> None:
-    """The xdist workers' folders (of a check) become ``--harness-out`` itself."""
-    from harness.merge import copy_evidence, merge, read_shard, write_merged
+def _merge_workers(workers: Path, golden: Path, *, update: bool) -> None:
+    """The xdist workers' folders become ``--harness-out`` itself, for a check as for an
+    update (whose workers each wrote their own scenes' goldens)."""
+    from harness.golden import GoldenStore
+    from harness.merge import RESULTS, copy_evidence, merge, read_shard, write_merged
     from harness.report import build_report, read_results
+    from harness.shard import goldens_digest
 
     out = workers.parent
-    folders = sorted(p for p in workers.iterdir() if (p / "results.json").is_file())
-    documents = [read_shard(folder).document for folder in folders]
-    if not folders or any(d["command"] != "check" for d in documents):
-        return  # an update's results stay in each worker's folder
-    document = merge(folders, out, partial=True)
+    folders = sorted(p for p in workers.iterdir() if (p / RESULTS).is_file())
+    if not folders:
+        return
+    command = "update" if update else "check"
+    digest = None
+    if update:
+        scenes = [p["scene"] for p in read_shard(folders[0], command).work["plan"]]
+        digest = goldens_digest(GoldenStore(golden), scenes)
+    document = merge(folders, out, partial=True, command=command, goldens_sha256=digest)
     copy_evidence(folders, out)
     write_merged(document, out)
     shutil.rmtree(workers)

@@ -199,6 +199,51 @@ def test_xdist_workers_render_each_unit_once_and_their_results_merge(scratch: Pa
     assert not (scratch / "parallel" / ".workers").exists()
 
 
+def test_an_update_under_xdist_writes_every_scene_once_and_its_results_merge(
+    scratch: Path,
+) -> None:
+    (scratch / "scenes" / "linked.py").write_text(LINKED)
+    parallel = inner_pytest(scratch, "-n", "2", "--harness-update", "--harness-out", "hout")
+    assert parallel.returncode == 0, parallel.stdout
+    assert "6 passed" in parallel.stdout
+    merged = json.loads((scratch / "hout" / "results.json").read_text())
+    assert not (scratch / "hout" / ".workers").exists()
+    assert (scratch / "hout" / "index.html").is_file()
+    assert merged["command"] == "update"
+    assert [s["scene"] for s in merged["scenes"]] == ["linked", "tiny"]
+    assert [[f["frame"] for f in s["frames"]] for s in merged["scenes"]] == [
+        ["f0", "f1", "f2", "f3"], ["a000", "a040"],
+    ]  # fmt: skip
+    assert {f["update"] for s in merged["scenes"] for f in s["frames"]} == {"added"}
+    assert len(merged["shards"]) == 2
+    golden = ["--golden", str(scratch / "golden")]
+    serial = scratch / "serial"
+    assert main(["check", "--scenes", str(scratch / "scenes"), *golden, "--out", str(serial)]) == 0
+    assert (
+        merged["work"]["goldens_sha256"]  # the goldens as they are once both workers wrote
+        == json.loads((serial / "results.json").read_text())["work"]["goldens_sha256"]
+    )
+
+
+def test_under_xdist_the_paths_a_failure_prints_are_where_the_evidence_is_merged(
+    scratch: Path,
+) -> None:
+    result = inner_pytest(scratch, "-n", "2", "--harness-out", "hout", "-rA")
+    assert result.returncode == 1
+    assert "2 failed" in result.stdout
+    assert ".workers" not in result.stdout
+    attachments = [
+        Path(line.split("|", 1)[1].rstrip("]"))
+        for line in result.stdout.splitlines()
+        if line.startswith("[[ATTACHMENT|")
+    ]
+    assert len(attachments) == 4  # two missing frames: each keeps its render and its depth
+    assert all(path.is_file() for path in attachments)
+    hint = result.stdout.split("accept with: ")[1].splitlines()[0].split("  ")[0]
+    assert f"--from {scratch / 'hout'} " in hint
+    assert main(shlex.split(hint)[1:]) == 0  # pasted, it accepts from the merged folder
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
