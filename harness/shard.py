@@ -19,6 +19,7 @@ import json
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from harness.errors import UsageError
 from harness.golden import MANIFEST, GoldenStore
@@ -104,13 +105,26 @@ class WorkRecord:
 
 
 def goldens_digest(store: GoldenStore, scenes: Sequence[str]) -> str:
-    """SHA-256 over each scene's name and the bytes of its manifest (absent: empty)."""
+    """SHA-256 over each scene's name and the bytes of its manifest (absent: empty), then
+    over each backend variant of it that exists (``@backend/scene``, :mod:`harness.variants`),
+    so shards judged against different variants do not pass for one run."""
+    from harness.variants import VARIANT_PREFIX
+
+    variants = sorted(p.name for p in store.root.glob(f"{VARIANT_PREFIX}*") if p.is_dir())
     digest = hashlib.sha256()
     for scene in sorted(scenes):
-        path = store.root / scene / MANIFEST
-        try:
-            data = path.read_bytes()
-        except OSError:
-            data = b""
-        digest.update(json.dumps([scene, hashlib.sha256(data).hexdigest()]).encode())
+        digest.update(json.dumps([scene, _manifest_sha256(store.root / scene)]).encode())
+        for variant in variants:
+            folder = store.root / variant / scene
+            if folder.is_dir():
+                entry = [f"{variant}/{scene}", _manifest_sha256(folder)]
+                digest.update(json.dumps(entry).encode())
     return digest.hexdigest()
+
+
+def _manifest_sha256(folder: Path) -> str:
+    try:
+        data = (folder / MANIFEST).read_bytes()
+    except OSError:
+        data = b""
+    return hashlib.sha256(data).hexdigest()

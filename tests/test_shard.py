@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+from pathlib import Path
+
 import pytest
 
 from harness.errors import UsageError
-from harness.shard import Shard, assign
+from harness.golden import MANIFEST, GoldenStore
+from harness.shard import Shard, assign, goldens_digest
 from harness.units import WorkUnit
 
 
@@ -49,3 +54,24 @@ def test_a_shard_selects_its_units_in_declared_order() -> None:
 def test_a_bad_shard_is_a_usage_error(text: str) -> None:
     with pytest.raises(UsageError, match="expected K/N"):
         Shard.parse(text)
+
+
+def test_the_goldens_digest_covers_each_scene_s_variants_and_nothing_else(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    (tmp_path / "spin").mkdir()
+    (tmp_path / "spin" / MANIFEST).write_text('{"scene": "spin"}')
+    shared_only = goldens_digest(store, ["spin"])
+    legacy = hashlib.sha256(
+        json.dumps(["spin", hashlib.sha256(b'{"scene": "spin"}').hexdigest()]).encode()
+    ).hexdigest()
+    assert shared_only == legacy  # a tree without variants digests as it always did
+    (tmp_path / "@egl" / "other").mkdir(parents=True)
+    (tmp_path / "@egl" / "other" / MANIFEST).write_text("{}")
+    (tmp_path / "spin" / "notes.txt").write_text("not a manifest")
+    assert goldens_digest(store, ["spin"]) == shared_only  # another scene's variant, a stray
+    (tmp_path / "@egl" / "spin").mkdir()
+    (tmp_path / "@egl" / "spin" / MANIFEST).write_text('{"scene": "spin", "egl": 1}')
+    with_variant = goldens_digest(store, ["spin"])
+    assert with_variant != shared_only
+    (tmp_path / "@egl" / "spin" / MANIFEST).write_text('{"scene": "spin", "egl": 2}')
+    assert goldens_digest(store, ["spin"]) not in (shared_only, with_variant)
