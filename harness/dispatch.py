@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from harness.audit import warning_notes
+from harness.errors import UpdateInterrupted
 from harness.golden import GoldenStore, SceneUpdate
 from harness.invocation import AS_INSTALLED, Invocation
 from harness.loader import LoadedScene, Suite
@@ -128,9 +129,12 @@ def run_suite(
                 done,
                 lambda task, message: failed_unit(task, by_key[task.key].loaded.scene, message),
             )
-    except BaseException:
+    except BaseException as exc:
+        landed = tuple(run.loaded.scene.name for run in runs if run.landed())
         for run in runs:
             run.abandon()
+        if isinstance(exc, KeyboardInterrupt) and options.command == "update":
+            raise UpdateInterrupted(landed) from None  # says which scenes' goldens are new
         raise
     results = failed + tuple(run.result() for run in runs)
     if options.command == "update" and not names and not suite.failures and not options.shard:
@@ -257,6 +261,12 @@ class SceneRun:
                 whole = finish_update(self.staging, whole)
         self.final = whole
         return whole
+
+    def landed(self) -> bool:
+        """Whether this scene's new goldens are in place (asked when the run stopped)."""
+        if self.final is not None:
+            return self.final.written
+        return self.staging is not None and self.staging.landed()
 
     def abandon(self) -> None:
         """The run stopped: whatever this scene staged is removed."""

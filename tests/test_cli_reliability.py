@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -197,6 +199,53 @@ def test_ctrl_c_during_update_says_truthfully_what_it_left(
     assert main(["update", *project.args()]) == 0
     assert main(["check", *project.args("--out", str(project.out))]) == 0
     assert sorted(p.name for p in project.golden.iterdir()) == ["aaa", "bbb"]
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_ctrl_c_between_scenes_names_the_scenes_already_updated(
+    capsys: pytest.CaptureFixture[str],
+    project: Project,
+    monkeypatch: pytest.MonkeyPatch,
+    jobs: str,
+) -> None:
+    """An interrupt while the second scene is under way (rendered in this process, or
+    come back from a worker), after the first one's goldens landed: the line names that
+    scene, not "goldens are unchanged"."""
+    from harness import dispatch, runner
+
+    project.write_scene("aaa")
+    project.write_scene("bbb")
+    assert main(["update", *project.args()]) == 0
+    project.write_scene("aaa", angles=[0, 45])
+    project.write_scene("bbb", angles=[0, 45])
+    landed: list[str] = []
+
+    def interrupting(work: Callable[..., Any]) -> Callable[..., Any]:
+        def step(*args: Any, **kwargs: Any) -> Any:
+            if landed:  # the other scene is under way: Ctrl-C now
+                raise KeyboardInterrupt
+            result = work(*args, **kwargs)
+            if result is not None and result.written:
+                landed.append(result.scene)
+            return result
+
+        return step
+
+    if jobs == "1":  # one scene after the other, each committed by runner.update_scene
+        monkeypatch.setattr(runner, "update_scene", interrupting(runner.update_scene))
+    else:  # workers render; the parent commits a scene when its last unit comes back
+        monkeypatch.setattr(dispatch.SceneRun, "take", interrupting(dispatch.SceneRun.take))
+    capsys.readouterr()
+    status, _, err = run(capsys, "update", "-j", jobs, *project.args())
+    assert status == 2
+    assert err.strip() == (
+        f"harness update: interrupted; the goldens of {landed[0]} are updated (each scene "
+        "whole); every other scene's are unchanged"
+    )
+    other = "bbb" if landed[0] == "aaa" else "aaa"
+    assert (project.golden / landed[0] / "a045.png").is_file()
+    assert not (project.golden / other / "a045.png").exists()
+    assert (project.golden / other / "a040.png").is_file()
 
 
 def test_a_second_update_refuses_in_one_line_naming_the_holder(
