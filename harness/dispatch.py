@@ -199,6 +199,7 @@ def unit_task(
         hints=options.hints,
         verify=options.verify,
         named=None if named is None else tuple(f for f in frames if f in named),
+        size=loaded.scene.size,
     )
 
 

@@ -17,6 +17,12 @@ are written on every run (three for each measured check) and never
 committed, so speed is worth more than their exact bytes.  A run writes each
 image once: the same image kept again (one frame's image in several checks)
 is a hard link to the first file (a copy where links cannot be made).
+
+Those pictures are encoded and written on the byte thread
+(:mod:`harness.background`), beside the next renders: the paths an
+:class:`Evidence` names are final at once, and the files are complete after
+:meth:`EvidenceFolder.finish`, which the runner calls at the end of each
+scene.
 """
 
 from __future__ import annotations
@@ -25,9 +31,12 @@ import hashlib
 import os
 import shutil
 import weakref
+from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import replace
 from pathlib import Path
 
+from harness import background
 from harness.compare import PixelClasses, Tolerance, diff_image
 from harness.errors import UsageError
 from harness.golden import DEPTH_SUFFIX
@@ -73,11 +82,19 @@ class EvidenceFolder:
         self.root = root
         # the file each image's colour went to this run, while the image lives
         self._written: weakref.WeakKeyDictionary[RenderedImage, Path] = weakref.WeakKeyDictionary()
+        self._jobs: list[Future[None]] = []  # pictures being written on the byte thread
 
     def reset(self) -> None:
         """Empty the folder (it is ours) and mark it."""
+        self.finish()
         self._written.clear()
         reset_output_folder(self.root)
+
+    def finish(self) -> None:
+        """Wait until every picture asked for is written; raise the first failure."""
+        jobs, self._jobs = self._jobs, []
+        for job in jobs:
+            job.result()
 
     def frame(
         self,
@@ -143,21 +160,30 @@ class EvidenceFolder:
         expected_path = folder / f"{name}.expected.png"
         diff_path = folder / f"{name}.diff.png"
         self._picture(expected_path, expected)
-        write_quick_png(diff_path, diff_image(actual, expected, tolerance, classes))
+        self._write(
+            lambda: write_quick_png(diff_path, diff_image(actual, expected, tolerance, classes))
+        )
         return expected_path, diff_path
 
     def _picture(self, path: Path, image: RenderedImage) -> None:
         """Write ``image``'s colour to ``path``, linking the file it went to before if any."""
         earlier = self._written.get(image)
-        if earlier is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                os.link(earlier, path)
-                return
-            except OSError:
-                pass  # no hard links here (or the first file is gone): write it again
+        if earlier is None:
+            self._written[image] = path
+            self._write(lambda: write_quick_png(path, image.color))
+        else:  # the byte thread runs jobs in order: the earlier file is written by then
+            self._write(lambda: _link_or_write(earlier, path, image))
+
+    def _write(self, job: Callable[[], None]) -> None:
+        self._jobs.append(background.submit(job))
+
+
+def _link_or_write(earlier: Path, path: Path, image: RenderedImage) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        os.link(earlier, path)
+    except OSError:  # no hard links here (or the first file is gone): write it again
         write_quick_png(path, image.color)
-        self._written[image] = path
 
 
 def actual_files(root: Path, scene: str, name: str) -> tuple[Path, Path]:

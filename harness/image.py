@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+from concurrent.futures import Future
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -34,17 +35,41 @@ class RenderedImage:
 
     @cached_property
     def color_sha256(self) -> str:
-        return _sha256(self.color)
+        return self._hashes()[0]
 
     @cached_property
     def depth_sha256(self) -> str:
-        return _sha256(self.depth)
+        return self._hashes()[1]
+
+    def hash_in_background(self) -> None:
+        """Start hashing both images on the byte thread (:mod:`harness.background`); the
+        two hash properties then wait for it instead of hashing."""
+        from harness import background
+
+        self.__dict__[_PENDING] = background.submit(self._hash_both)
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled (a worker's renders go to the parent) with its hashes done, not pending."""
+        state = dict(self.__dict__)
+        if state.pop(_PENDING, None) is not None:
+            state["color_sha256"], state["depth_sha256"] = self._hashes()
+        return state
+
+    def _hashes(self) -> tuple[str, str]:
+        pending: Future[tuple[str, str]] | None = self.__dict__.get(_PENDING)
+        return self._hash_both() if pending is None else pending.result()
+
+    def _hash_both(self) -> tuple[str, str]:
+        return _sha256(self.color), _sha256(self.depth)
 
     def same_pixels(self, other: RenderedImage) -> bool:
         """Bit-identical colour and depth (compared directly: cheaper than hashing both)."""
         return bool(
             np.array_equal(self.color, other.color) and np.array_equal(self.depth, other.depth)
         )
+
+
+_PENDING = "_pending_hashes"  # in the instance's __dict__, beside the cached properties
 
 
 def _sha256(array: NDArray[np.generic]) -> str:

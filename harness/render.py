@@ -103,6 +103,11 @@ class PyrenderRenderer:
         labels[color[..., 1] > 127] = MARKER
         return labels
 
+    def open(self, size: Size) -> None:
+        """Make the off-screen context of ``size`` now (before a scene of that size runs,
+        so that :attr:`provenance` is read in a context the scene renders in)."""
+        self._target(size)
+
     @property
     def provenance(self) -> Provenance:
         """Read from a live GL context once: one that exists, else one of the default
@@ -183,14 +188,12 @@ def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
                 frame=frame, images={}, error=f"{scene.name}/{frame.name}: {_reason(exc)}"
             )
             continue
-        yield RenderedFrame(
-            frame=frame,
-            images={
-                name: renderer.render(transform, frame.pivot, scene.size)
-                for name, transform in transforms.items()
-            },
-            transforms=transforms,
-        )
+        images = {}
+        for name, transform in transforms.items():
+            images[name] = renderer.render(transform, frame.pivot, scene.size)
+            if name == frame.representations[0]:  # judged by its hashes: hashed meanwhile
+                images[name].hash_in_background()
+        yield RenderedFrame(frame=frame, images=images, transforms=transforms)
 
 
 def _reason(exc: Exception) -> str:

@@ -198,6 +198,8 @@ def _check_scene(
             )
         )
         checks.extend(book.add(rendered))
+    if evidence is not None:
+        evidence.finish()  # the scene's pictures are on disk before its result is
     if manifest is not None and any(f.status == Status.FAIL for f in frames):
         made_by = Provenance.from_dict(manifest.provenance)
         differences = renderer.provenance.differences(made_by)

@@ -51,6 +51,7 @@ class UnitTask:
     hints: Invocation = AS_INSTALLED  # how the commands a result suggests are spelled
     named: tuple[str, ...] | None = None  # update SCENE/FRAME: only these frames' goldens
     verify: bool = False  # check --verify
+    size: tuple[int, int] | None = None  # the scene's: the renderer starts in a context of it
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,7 +76,10 @@ def run_unit(task: UnitTask) -> UnitOutcome:
     worker's cost, paid once, not the unit's.
     """
     what = f"{task.scene} ({', '.join(task.frames[:3])}{'…' if len(task.frames) > 3 else ''})"
-    shared_renderer(task.backend).provenance  # noqa: B018 - the process's start, not the unit's
+    renderer = shared_renderer(task.backend)  # the process's start, not the unit's
+    if task.size is not None:
+        renderer.open(task.size)  # the context provenance is read in is one the scene uses
+    renderer.provenance  # noqa: B018
     try:
         with deadline(task.timeout, what, end_process=task.in_worker):
             outcome = _run(task)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
@@ -81,6 +82,7 @@ def test_frame_with_a_golden_writes_actual_expected_and_diff(tmp_path: Path) -> 
     folder.reset()
     actual, expected = image(200), image(100)
     found = folder.frame("spin", "f1", actual, expected, Tolerance())
+    folder.finish()
     assert found.golden is not None
     assert found.actual is not None
     assert found.diff is not None
@@ -114,6 +116,7 @@ def test_an_image_kept_by_several_checks_is_written_once(tmp_path: Path) -> None
     shared, first, second = image(100), image(150), image(200)
     one = folder.pair("spin", "a__vs__b", first, shared, Tolerance())
     two = folder.pair("spin", "a__vs__c", second, shared, Tolerance())
+    folder.finish()
     assert one.golden is not None
     assert two.golden is not None
     assert one.golden != two.golden  # each check names its own file ...
@@ -132,7 +135,42 @@ def test_equal_pixels_of_another_image_are_written_again(tmp_path: Path) -> None
     folder.reset()
     one = folder.pair("spin", "a", image(100), None, Tolerance())
     two = folder.pair("spin", "b", image(100), None, Tolerance())
+    folder.finish()
     assert one.actual is not None
     assert two.actual is not None
     assert not one.actual.samefile(two.actual)
     assert one.actual.read_bytes() == two.actual.read_bytes()
+
+
+def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The byte thread writes them (harness.background); finish waits, and raises what a
+    write raised."""
+    import threading
+
+    from harness.quick_png import write_quick_png
+
+    writers: list[str] = []
+
+    def recording(path: Path, pixels: NDArray[np.uint8]) -> None:
+        writers.append(threading.current_thread().name)
+        if path.name == "broken.actual.png":
+            raise OSError(28, "No space left on device")
+        write_quick_png(path, pixels)
+
+    monkeypatch.setattr("harness.evidence.write_quick_png", recording)
+    folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
+    folder.reset()
+    found = folder.pair("spin", "a__vs__b", image(150), image(100), Tolerance())
+    folder.finish()
+    assert found.actual is not None
+    assert found.diff is not None
+    assert found.actual.is_file()
+    assert found.diff.is_file()
+    assert len(writers) == 3
+    assert all(name.startswith("harness-bytes") for name in writers)
+    folder.pair("spin", "broken", image(150), None, Tolerance())
+    with pytest.raises(OSError, match="No space left"):
+        folder.finish()
+    folder.finish()  # reported once
