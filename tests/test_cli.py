@@ -548,6 +548,23 @@ def test_the_command_ends_its_process_with_main_s_status_and_all_of_its_output(
     assert expected[0] == 2  # the second command is refused: a status other than 0 survives
 
 
+def test_under_a_profiler_the_command_exits_as_usual_so_the_profile_is_written(
+    tmp_path: Path,
+) -> None:
+    profile = tmp_path / "list.prof"
+    done = subprocess.run(
+        [sys.executable, "-m", "cProfile", "-o", str(profile), "-m", "harness", "list"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        cwd=ROOT,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip()
+    assert profile.stat().st_size > 0
+
+
 # ---------------------------------------------------------------- what each command imports
 HEAVY = {"numpy", "pyrender", "OpenGL", "trimesh", "scipy", "skimage", "OpenImageIO"}
 

@@ -82,9 +82,13 @@ def end_process(status: int) -> NoReturn:
     joined; what is left is freeing each object of pyrender, trimesh, scipy
     and the GL context one by one, and the garbage collector's last passes
     over them: 0.15–0.25 s a process on this project's machine, which nothing
-    needs.  :func:`main` itself returns (tests and embedding callers keep
-    their interpreter).
+    needs.  Under a profiler or a coverage tracer (``python -m cProfile -m
+    harness``) the process exits as usual, so that they write their data.
+    :func:`main` itself returns (tests and embedding callers keep their
+    interpreter).
     """
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        sys.exit(status)  # a profiler or coverage watches: it writes its data at exit
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):  # a reader that left, a closed stream
             stream.flush()
