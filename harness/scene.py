@@ -124,6 +124,7 @@ class Scene:
     description: str = ""
     exempt: Mapping[str, str] = field(default_factory=dict, hash=False)  # a dict: not hashed
     resolved_checks: tuple[ResolvedCheck, ...] = field(init=False, repr=False, compare=False)
+    _by_name: Mapping[str, Frame] = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         check_name("scene", self.name)
@@ -145,6 +146,7 @@ class Scene:
                 f"scene {self.name!r}: size must be two integers from {MIN_SIDE} to {MAX_SIDE}, "
                 f"got {self.size!r}"
             )
+        object.__setattr__(self, "_by_name", {frame.name: frame for frame in self.frames})
         self._check_exemptions(seen)
         checks = every_representation_agrees(self.frames) if self.checks is None else self.checks
         object.__setattr__(self, "checks", tuple(checks))
@@ -155,10 +157,8 @@ class Scene:
         return self.agreement if self.agreement is not None else self.tolerance
 
     def frame(self, name: str) -> Frame:
-        for frame in self.frames:
-            if frame.name == name:
-                return frame
-        raise KeyError(name)
+        """The frame called ``name`` (a lookup, not a search: scenes may hold thousands)."""
+        return self._by_name[name]
 
     def _check_exemptions(self, frames: set[str]) -> None:
         """``exempt`` names frames of this scene, each with a reason (see :mod:`harness.audit`)."""
