@@ -129,16 +129,18 @@ def run_suite(
                 done,
                 lambda task, message: failed_unit(task, by_key[task.key].loaded.scene, message),
             )
+        results = failed + tuple(run.result() for run in runs)
+        if options.command == "update" and not names and not suite.failures and not options.shard:
+            results += remove_orphans(store, suite.names)
     except BaseException as exc:
         landed = tuple(run.loaded.scene.name for run in runs if run.landed())
         for run in runs:
             run.abandon()
         if isinstance(exc, KeyboardInterrupt) and options.command == "update":
-            raise UpdateInterrupted(landed) from None  # says which scenes' goldens are new
+            removed = exc.updated if isinstance(exc, UpdateInterrupted) else ()  # an orphan's
+            said = tuple(dict.fromkeys((*landed, *removed)))
+            raise UpdateInterrupted(said) from None  # says which scenes' goldens are new
         raise
-    results = failed + tuple(run.result() for run in runs)
-    if options.command == "update" and not names and not suite.failures and not options.shard:
-        results += remove_orphans(store, suite.names)
     work = WorkRecord(
         shard=options.shard,
         out=str(options.out) if options.out is not None else "",

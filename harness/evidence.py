@@ -4,11 +4,7 @@ A failing or missing frame keeps its render whole (colour PNG and depth EXR,
 with their hashes) so that ``harness accept --from`` can promote it; a check
 keeps the colour of both images and their diff.
 
-:func:`claim_output_folder` is the one guard for every ``--out`` (``check``'s
-and ``render``'s): the folder is never inside ``golden/`` nor holds it, and
-it is only ever emptied if it is empty or carries the marker file this
-module writes, so pointing ``--out`` at a folder of your own is refused
-rather than wiped.
+Every ``--out`` is claimed and emptied by :mod:`harness.out_folder`.
 
 The render a frame keeps is written as a golden is (:mod:`harness.image_files`),
 so its file hash in ``results.json`` does not depend on how evidence is
@@ -29,51 +25,21 @@ from __future__ import annotations
 
 import hashlib
 import os
-import shutil
 import weakref
 from collections.abc import Callable
-from concurrent.futures import Future
+from concurrent.futures import Future, wait
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 from harness import background
 from harness.compare import PixelClasses, Tolerance, diff_image
-from harness.errors import UsageError
 from harness.golden import DEPTH_SUFFIX
 from harness.image import RenderedImage
 from harness.image_files import write_exr, write_png
+from harness.out_folder import claim_output_folder, reset_output_folder
 from harness.quick_png import write_quick_png
 from harness.results import Evidence, ImageHashes
-
-MARKER = ".harness-output"
-
-
-def claim_output_folder(root: Path, *, golden_root: Path) -> None:
-    """Refuse ``root`` as an output folder unless emptying it can lose nothing of value."""
-    if _inside(root, golden_root):
-        raise UsageError(
-            f"--out {root}: output is never written inside the golden folder {golden_root}"
-        )
-    if _inside(golden_root, root):
-        raise UsageError(
-            f"--out {root}: holds the golden folder {golden_root}; "
-            "output goes in a folder of its own"
-        )
-    if root.is_symlink() or (root.exists() and not root.is_dir()):
-        raise UsageError(f"--out {root}: exists and is not a folder")
-    if root.is_dir() and any(root.iterdir()) and not (root / MARKER).is_file():
-        raise UsageError(
-            f"--out {root}: folder is not empty and was not made by harness; "
-            "choose another folder or empty it"
-        )
-
-
-def reset_output_folder(root: Path) -> None:
-    """Empty the folder (:func:`claim_output_folder` said it is ours) and mark it."""
-    if root.is_dir():
-        shutil.rmtree(root)
-    root.mkdir(parents=True)
-    (root / MARKER).write_text("Written by harness; emptied on every run.\n")
 
 
 class EvidenceFolder:
@@ -91,8 +57,9 @@ class EvidenceFolder:
         reset_output_folder(self.root)
 
     def finish(self) -> None:
-        """Wait until every picture asked for is written; raise the first failure."""
+        """Wait until every picture asked for is written (or failed); raise the first failure."""
         jobs, self._jobs = self._jobs, []
+        wait(jobs)
         for job in jobs:
             job.result()
 
@@ -170,12 +137,22 @@ class EvidenceFolder:
         earlier = self._written.get(image)
         if earlier is None:
             self._written[image] = path
-            self._write(lambda: write_quick_png(path, image.color))
+            self._write(partial(write_quick_png, path, image.color))
         else:  # the byte thread runs jobs in order: the earlier file is written by then
-            self._write(lambda: _link_or_write(earlier, path, image))
+            self._write(partial(_link_or_write, earlier, path, image))
 
     def _write(self, job: Callable[[], None]) -> None:
         self._jobs.append(background.submit(job))
+
+
+def _write_diff(
+    path: Path,
+    actual: RenderedImage,
+    expected: RenderedImage,
+    tolerance: Tolerance,
+    classes: PixelClasses | None,
+) -> None:
+    write_quick_png(path, diff_image(actual, expected, tolerance, classes))
 
 
 def _link_or_write(earlier: Path, path: Path, image: RenderedImage) -> None:
@@ -195,7 +172,3 @@ def actual_files(root: Path, scene: str, name: str) -> tuple[Path, Path]:
 def file_sha256(path: Path) -> str:
     """SHA-256 of a file's bytes."""
     return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    return path.resolve().is_relative_to(folder.resolve())

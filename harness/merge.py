@@ -1,4 +1,5 @@
-"""``harness merge``: the out folders of a sharded ``check`` become one run.
+"""``harness merge``: the out folders of a sharded ``check`` become one run (and, for the
+pytest plugin, the folders of an update its xdist workers split by scene).
 
 Each shard's ``results.json`` records its work (:class:`~harness.shard.WorkRecord`):
 the whole plan, the units it rendered, the scripts it reported as failing to
@@ -24,7 +25,7 @@ from typing import Any
 
 from harness.atomic import write_text_atomically
 from harness.errors import HarnessError
-from harness.evidence import MARKER
+from harness.out_folder import MARKER
 from harness.results import FAILING, check_summary, tally
 
 RESULTS = "results.json"
@@ -55,7 +56,8 @@ def read_shard(folder: Path, command: str = "check") -> ShardRun:
     try:
         document = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise MergeError(f"{path}: not found; is {folder} the --out folder of a check?") from None
+        hint = f"is {folder} the --out folder of a {command}?"
+        raise MergeError(f"{path}: not found; {hint}") from None
     except (OSError, ValueError) as exc:
         raise MergeError(f"{path}: cannot be read as JSON: {exc}") from None
     if not isinstance(document, dict) or document.get("command") != command:

@@ -6,7 +6,8 @@ import re
 
 from harness.errors import SceneError
 
-_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,63}")
+NAME = r"[a-z0-9][a-z0-9_-]{0,63}"  # a scene or frame name, as a regular expression
+_NAME = re.compile(NAME)
 
 
 def check_name(kind: str, name: object) -> str:

@@ -33,6 +33,7 @@ lines, which reach ``<system-out>`` with ``-o junit_logging=system-out``.
 
 from __future__ import annotations
 
+import os
 import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -120,14 +121,23 @@ def pytest_configure(config: pytest.Config) -> None:
         )
     _timeout(config)
     if _setting(config, "harness_out") and _worker_id(config) is None:
-        from harness.evidence import EvidenceFolder
+        from harness.out_folder import claim_output_folder, reset_output_folder
 
+        out = _path(config, "harness_out")
         try:  # the controller empties it before any xdist worker starts
-            EvidenceFolder(
-                _path(config, "harness_out"), golden_root=_path(config, "harness_golden")
-            ).reset()
+            claim_output_folder(out, golden_root=_path(config, "harness_golden"))
+            reset_output_folder(out)
         except HarnessError as exc:
             raise pytest.UsageError(f"--harness-out: {exc}") from None
+
+
+@dataclass(frozen=True)
+class Relocation:
+    """An xdist worker's output folder, and ``--harness-out``, where the controller merges it
+    at the end of the session."""
+
+    worker: Path
+    merged: Path
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -137,9 +147,7 @@ class FrameOutcome:
     frame: FrameResult | None
     checks: tuple[CheckResult, ...]
     error: str = ""
-    #: An xdist worker's folder and ``--harness-out``, where its evidence is merged at the
-    #: end of the session: the paths a test prints name the files where they will be.
-    moved: tuple[Path, Path] | None = None
+    moved: Relocation | None = None  # an xdist worker's: the paths it prints name the merged files
 
     def problems(self) -> list[str]:
         from harness.results import FAILING
@@ -153,8 +161,7 @@ class FrameOutcome:
         """``text`` with the paths into a worker's folder pointing where it is merged."""
         if self.moved is None:
             return text
-        worker, out = self.moved
-        return text.replace(f"{worker}/", f"{out}/")
+        return text.replace(f"{self.moved.worker}{os.sep}", f"{self.moved.merged}{os.sep}")
 
     def assert_ok(self) -> None:
         __tracebackhide__ = True
@@ -294,7 +301,9 @@ class _Session:
         assert isinstance(suite, Suite), "reported at collection"
         self.suite, self.out = suite, out
         merged_into = _path(config, "harness_out") if _setting(config, "harness_out") else None
-        self.moved = (out, merged_into) if merged_into not in (None, out) else None
+        self.moved = (
+            Relocation(out, merged_into) if merged_into is not None and merged_into != out else None
+        )
         self.store = GoldenStore(_path(config, "harness_golden"))
         self.update = _updating(config)
         EvidenceFolder(out, golden_root=self.store.root).reset()
@@ -450,7 +459,7 @@ def harness_frame(request: pytest.FixtureRequest, harness_session: _Session) -> 
         if result is None:
             continue
         for path in result.evidence.paths().values():
-            print(f"[[ATTACHMENT|{outcome.where(str(path.resolve()))}]]")
+            print(f"[[ATTACHMENT|{Path(outcome.where(str(path))).resolve()}]]")
     return outcome
 
 

@@ -16,6 +16,7 @@ update running beside it is seen wholly or not at all.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -183,21 +184,27 @@ def _check_scene(
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
-    for rendered in render_frames(scene, renderer):
-        frames.append(
-            judge_frame(
-                scene,
-                rendered,
-                store,
-                manifest,
-                evidence,
-                renderer=renderer,
-                hints=hints,
-                rule=judging.rule,
-                verify=verify,
+    try:
+        for rendered in render_frames(scene, renderer):
+            frames.append(
+                judge_frame(
+                    scene,
+                    rendered,
+                    store,
+                    manifest,
+                    evidence,
+                    renderer=renderer,
+                    hints=hints,
+                    rule=judging.rule,
+                    verify=verify,
+                )
             )
-        )
-        checks.extend(book.add(rendered))
+            checks.extend(book.add(rendered))
+    except BaseException:  # a timeout, Ctrl-C: no picture is still being written after it
+        if evidence is not None:
+            with contextlib.suppress(Exception):  # the first error is the one to report
+                evidence.finish()
+        raise
     if evidence is not None:
         evidence.finish()  # the scene's pictures are on disk before its result is
     if manifest is not None and any(f.status == Status.FAIL for f in frames):

@@ -15,7 +15,11 @@ Imported only by an xdist controller: it needs xdist.
 
 from __future__ import annotations
 
+import re
+
 from xdist.scheduler import LoadGroupScheduling
+
+from harness.names import NAME
 
 
 class UnitScheduling(LoadGroupScheduling):  # type: ignore[misc]  # xdist ships no types
@@ -26,9 +30,12 @@ class UnitScheduling(LoadGroupScheduling):  # type: ignore[misc]  # xdist ships 
 
 
 def group_of(nodeid: str) -> str | None:
-    """The group of ``…[scene/frame@group]``; ``None`` for an id without one."""
+    """The group of ``…[scene/frame@group]``; ``None`` for an id of any other shape (an
+    ``@`` in someone else's parameter, ``[a@x.com]``, is not a group)."""
     if not nodeid.endswith("]"):
         return None
-    inside = nodeid[nodeid.rfind("[") + 1 : -1]
-    _, at, group = inside.rpartition("@")
-    return group if at and group else None
+    found = _HARNESS_ID.fullmatch(nodeid[nodeid.rfind("[") + 1 : -1])
+    return found["group"] if found else None
+
+
+_HARNESS_ID = re.compile(rf"{NAME}/{NAME}@(?P<group>{NAME}(?:/{NAME})?)")

@@ -35,6 +35,8 @@ def evaluate(
     """The results each frame completes, in render order, and the book afterwards."""
     book = CheckBook(declared, evidence)
     done = [book.add(rendered) for rendered in render_frames(declared, FakeRenderer())]
+    if evidence is not None:
+        evidence.finish()  # the pictures are written on the byte thread
     return done, book
 
 

@@ -11,9 +11,10 @@ from numpy.typing import NDArray
 
 from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
-from harness.evidence import MARKER, EvidenceFolder
+from harness.evidence import EvidenceFolder
 from harness.image import RenderedImage
 from harness.image_files import read_exr, read_png, write_png
+from harness.out_folder import MARKER
 
 
 def image(value: int) -> RenderedImage:
@@ -171,6 +172,9 @@ def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
     assert len(writers) == 3
     assert all(name.startswith("harness-bytes") for name in writers)
     folder.pair("spin", "broken", image(150), None, Tolerance())
+    after = folder.pair("spin", "after", image(120), None, Tolerance())
     with pytest.raises(OSError, match="No space left"):
         folder.finish()
+    assert after.actual is not None
+    assert after.actual.is_file()  # finish waited for every job, not only up to the failure
     folder.finish()  # reported once

@@ -99,7 +99,7 @@ def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> No
     """An xdist controller loads the plugin but collects and runs nothing: it starts its
     workers without paying for numpy or the harness's modules (about 0.25 s)."""
     code = (
-        "import sys, harness.pytest_plugin; "
+        "import sys, harness.pytest_plugin, harness.out_folder; "  # what configure imports
         "bad = [m for m in ('numpy', 'harness.dispatch', 'harness.report') if m in sys.modules]; "
         "print(bad); sys.exit(1 if bad else 0)"
     )

@@ -24,12 +24,13 @@ def _imports(path: Path) -> list[str]:
     return names
 
 
-def test_every_module_using_hypothesis_loads_the_profile_before_it_decorates() -> None:
+def test_every_module_using_hypothesis_imports_the_profile_at_its_top() -> None:
     """``@given`` captures the settings in force when it decorates, so the profile must be
-    loaded by then: each user of Hypothesis imports ``tests.strategies`` at its top."""
+    loaded by then: each user of Hypothesis imports ``tests.strategies`` among its top-level
+    imports, which run before any of its functions is decorated."""
     users = [
         path
-        for path in sorted(TESTS.glob("*.py"))
+        for path in sorted(TESTS.rglob("*.py"))
         if path.name != "strategies.py"
         and any(name.split(".")[0] == "hypothesis" for name in _imports(path))
     ]

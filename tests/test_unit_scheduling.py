@@ -16,6 +16,8 @@ from harness.unit_scheduling import UnitScheduling, group_of
         ("test_goldens.py::test_golden[tiny/a000@]", None),
         ("test_x.py::test_y", None),
         ("test_x.py::test_y@mark", None),  # xdist's own form: left to loadgroup
+        ("test_mail.py::test_send[a@x.com]", None),  # someone else's parameter
+        ("test_mail.py::test_send[to/a@x.com]", None),
     ],
 )
 def test_the_group_is_what_follows_the_last_at_inside_the_brackets(

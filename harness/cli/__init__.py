@@ -87,12 +87,21 @@ def end_process(status: int) -> NoReturn:
     :func:`main` itself returns (tests and embedding callers keep their
     interpreter).
     """
-    if sys.gettrace() is not None or sys.getprofile() is not None:
+    if _watched():
         sys.exit(status)  # a profiler or coverage watches: it writes its data at exit
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):  # a reader that left, a closed stream
             stream.flush()
     os._exit(status)
+
+
+def _watched() -> bool:
+    """Whether a tracer or profiler is attached: ``sys.settrace``/``setprofile``, or a tool
+    of ``sys.monitoring`` (Python 3.12+, where coverage and profilers may live instead)."""
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        return True
+    monitoring = getattr(sys, "monitoring", None)
+    return monitoring is not None and any(monitoring.get_tool(i) for i in range(6))
 
 
 def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> int:

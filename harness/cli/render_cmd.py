@@ -36,8 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.evidence import claim_output_folder, reset_output_folder
     from harness.image_files import write_png
+    from harness.out_folder import claim_output_folder, reset_output_folder
     from harness.render import render_frames, shared_renderer
 
     loaded = find_scene(load_selected(args.scenes, [args.scene], args.backend), args.scene)
