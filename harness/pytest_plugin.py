@@ -202,21 +202,26 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     metafunc.parametrize("harness_frame", params, ids=ids, indirect=True)
 
 
-_GROUPS = pytest.StashKey[dict[str, str]]()
+_PLAN = pytest.StashKey["tuple[PlannedScene, ...]"]()
+
+
+def _plan(config: pytest.Config, suite: Suite) -> tuple[PlannedScene, ...]:
+    """The suite's work units (:func:`harness.dispatch.plan`), made once per session."""
+    if _PLAN not in config.stash:
+        from harness.dispatch import plan
+
+        config.stash[_PLAN] = plan(suite, [])
+    return config.stash[_PLAN]
 
 
 def _groups(config: pytest.Config, suite: Suite) -> dict[str, str]:
     """Each ``scene/frame``'s xdist group: its work unit, or its scene when updating."""
-    if _GROUPS not in config.stash:
-        from harness.dispatch import plan
-
-        config.stash[_GROUPS] = {
-            f"{u.scene}/{f}": u.scene if _updating(config) else u.key
-            for s in plan(suite, [])
-            for u in s.units
-            for f in u.frames
-        }
-    return config.stash[_GROUPS]
+    return {
+        f"{u.scene}/{f}": u.scene if _updating(config) else u.key
+        for s in _plan(config, suite)
+        for u in s.units
+        for f in u.frames
+    }
 
 
 def _param(item: pytest.Item) -> tuple[str, str] | None:
@@ -291,7 +296,7 @@ class _Session:
     """
 
     def __init__(self, config: pytest.Config, out: Path) -> None:
-        from harness.dispatch import RunOptions, plan
+        from harness.dispatch import RunOptions
         from harness.evidence import EvidenceFolder
         from harness.golden import GoldenStore
         from harness.invocation import Invocation
@@ -328,7 +333,7 @@ class _Session:
                     u for u in p.units if any(f"{p.scene}/{f}" in wanted for f in u.frames)
                 ),
             )
-            for p in plan(suite, [])
+            for p in _plan(config, suite)
         )
         self.plan = tuple(p for p in self.plan if p.units)
         self.wanted = wanted

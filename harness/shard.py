@@ -24,6 +24,7 @@ from pathlib import Path
 from harness.errors import UsageError
 from harness.golden import MANIFEST, GoldenStore
 from harness.units import WorkUnit
+from harness.variants import VARIANT_PREFIX
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -108,8 +109,6 @@ def goldens_digest(store: GoldenStore, scenes: Sequence[str]) -> str:
     """SHA-256 over each scene's name and the bytes of its manifest (absent: empty), then
     over each backend variant of it that exists (``@backend/scene``, :mod:`harness.variants`),
     so shards judged against different variants do not pass for one run."""
-    from harness.variants import VARIANT_PREFIX
-
     variants = sorted(p.name for p in store.root.glob(f"{VARIANT_PREFIX}*") if p.is_dir())
     digest = hashlib.sha256()
     for scene in sorted(scenes):
