@@ -27,6 +27,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from harness.backend import select_backend
+from harness.heap import keep_freed_memory
 from harness.timeout import NATIVE_GRACE
 from harness.workers import UnitOutcome, UnitTask, failed_unit, run_unit
 
@@ -110,6 +111,7 @@ def _start_worker(backend: str, started: Any) -> None:
     global _STARTED
     _STARTED = started
     select_backend(backend)  # before anything imports OpenGL
+    keep_freed_memory()
 
 
 def _announced(task: UnitTask) -> UnitOutcome:

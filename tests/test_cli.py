@@ -548,6 +548,31 @@ def test_the_command_ends_its_process_with_main_s_status_and_all_of_its_output(
     assert expected[0] == 2  # the second command is refused: a status other than 0 survives
 
 
+def test_the_command_s_process_keeps_freed_memory_then_runs_main_and_ends(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import harness.cli as cli
+
+    calls: list[str] = []
+
+    def keep() -> bool:
+        calls.append("heap")
+        return True
+
+    monkeypatch.setattr(cli, "keep_freed_memory", keep)
+
+    def end(status: int) -> None:
+        calls.append(f"end {status}")
+        raise SystemExit(status)
+
+    monkeypatch.setattr(cli, "end_process", end)
+    monkeypatch.setattr(sys, "argv", ["harness", "list"])
+    with pytest.raises(SystemExit):
+        cli.console_main()
+    assert calls == ["heap", "end 0"]
+    assert capsys.readouterr().out.strip()  # main ran between the two
+
+
 def test_under_a_profiler_the_command_exits_as_usual_so_the_profile_is_written(
     tmp_path: Path,
 ) -> None:

@@ -33,6 +33,7 @@ from harness.cli import (
 )
 from harness.errors import HarnessError, UpdateInterrupted
 from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
+from harness.heap import keep_freed_memory
 from harness.invocation import program_as_invoked
 from harness.oneline import one_line
 
@@ -70,8 +71,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def console_main() -> NoReturn:
-    """The ``harness`` command: :func:`main` on ``sys.argv``, then :func:`end_process`."""
-    end_process(main())
+    """The ``harness`` command: :func:`main` on ``sys.argv`` as a process of its own."""
+    run_as_process()
+
+
+def run_as_process(program: str | None = None) -> NoReturn:
+    """:func:`main` as the whole process (the ``harness`` command, ``python -m harness``):
+    its heap keeps the memory it frees (:func:`~harness.heap.keep_freed_memory`), and it
+    ends by :func:`end_process`."""
+    keep_freed_memory()
+    end_process(main(program=program))
 
 
 def end_process(status: int) -> NoReturn:
