@@ -153,9 +153,7 @@ def classify(actual: RenderedImage, expected: RenderedImage, tolerance: Toleranc
     """Classify every pixel: colour or coverage differs, depth alone differs, or neither."""
     if actual.depth.shape != expected.depth.shape:
         raise ValueError(f"image sizes differ: {actual.size} against {expected.size}")
-    color_error = _largest_channel(
-        np.abs(actual.color.astype(np.int16) - expected.color.astype(np.int16))
-    )
+    color_error = _largest_channel(_absolute_difference(actual.color, expected.color))
     covered_a, covered_b = actual.depth > 0, expected.depth > 0
     coverage = covered_a != covered_b
     both = covered_a & covered_b
@@ -182,26 +180,49 @@ def compute_metrics(
     ``classes``: the pair's :func:`classify`, if already computed."""
     if classes is None:
         classes = classify(actual, expected, tolerance)
-    difference = actual.color.astype(np.int16) - expected.color.astype(np.int16)
-    squares = int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
     box = _bounding_box(classes.color_error > 0)  # changed_box(expected.color, actual.color)
     psnr = peak_signal_noise_ratio_where_changed(expected.color, actual.color, box)
     ssim = structural_similarity_where_changed(expected.color, actual.color, box)
+    differing = int(np.count_nonzero(classes.differing))
     return Metrics(
-        differing_pixels=int(classes.differing.sum()),
-        differing_fraction=float(classes.differing.mean()),
-        coverage_mismatch=int(classes.coverage_mismatch.sum()),
+        differing_pixels=differing,
+        differing_fraction=differing / classes.differing.size,
+        coverage_mismatch=int(np.count_nonzero(classes.coverage_mismatch)),
         max_color_error=int(classes.color_error.max()),
-        rms=math.sqrt(squares / difference.size),
+        rms=math.sqrt(
+            _sum_of_squared_differences(actual.color, expected.color, box) / actual.color.size
+        ),
         psnr=psnr,
         ssim=ssim,
         max_depth_error=float(classes.depth_error[classes.both_covered].max(initial=0.0)),
     )
 
 
-def _largest_channel(values: NDArray[np.int16]) -> NDArray[np.int16]:
-    """Per-pixel maximum over the three channels (``max(axis=-1)`` is several times slower)."""
-    return np.maximum(np.maximum(values[..., 0], values[..., 1]), values[..., 2])
+def _absolute_difference(first: NDArray[np.uint8], second: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """``|first − second|`` channel by channel, exactly, in ``uint8`` (it is at most 255):
+    a third of the memory traffic of the same in ``int16``."""
+    return np.maximum(first, second) - np.minimum(first, second)
+
+
+def _largest_channel(values: NDArray[np.uint8]) -> NDArray[np.int16]:
+    """Per-pixel maximum over the three channels, as ``int16`` (``max(axis=-1)`` is
+    several times slower)."""
+    largest = np.maximum(values[..., 0], values[..., 1])
+    np.maximum(largest, values[..., 2], out=largest)
+    return largest.astype(np.int16)
+
+
+def _sum_of_squared_differences(
+    first: NDArray[np.uint8], second: NDArray[np.uint8], box: Box | None
+) -> int:
+    """Σ (first − second)² over every channel of every pixel, summed over ``box``, the
+    smallest box holding every pixel where the two differ (outside it each term is 0;
+    the sum is of integers, so exact in any order)."""
+    if box is None:
+        return 0
+    top, bottom, left, right = box
+    difference = _absolute_difference(first[top:bottom, left:right], second[top:bottom, left:right])
+    return int(np.square(difference, dtype=np.int32).sum(dtype=np.int64))
 
 
 #: scikit-image's default SSIM window is 7×7 uniform: a radius of 3 pixels.

@@ -208,3 +208,37 @@ def test_the_diff_picture_is_the_dimmed_grey_of_its_definition_with_marks() -> N
     comparison = compare(actual, expected, tolerance)
     assert comparison.classes is not None
     np.testing.assert_array_equal(comparison.classes.differing, classes.differing)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_classes_and_metrics_are_their_definitions_on_the_whole_image_bit_for_bit(
+    seed: int,
+) -> None:
+    """classify and compute_metrics work in uint8 and on the box where colours differ;
+    every value is the same as the definition's on the whole image, in int16 and float."""
+    rng = np.random.default_rng(seed)
+    base = frame(seed, size=64)
+    color, depth = base.color.copy(), base.depth.copy()
+    patch = rng.random((64, 64)) < 0.05 * (seed + 1)
+    patch[: 8 * seed] = False  # a box that does not reach every edge
+    color[patch] = rng.integers(0, 256, size=(int(patch.sum()), 3), dtype=np.uint8)
+    depth[rng.random((64, 64)) < 0.1] = 0.0  # coverage changes
+    depth[rng.random((64, 64)) < 0.1] += np.float32(3e-4)
+    actual, expected = RenderedImage(color=color[::-1][::-1], depth=depth), base
+    tolerance = Tolerance(color_threshold=8)
+
+    signed = actual.color.astype(np.int16) - expected.color.astype(np.int16)
+    largest = np.abs(signed).max(axis=-1)
+    covered_a, covered_b = actual.depth > 0, expected.depth > 0
+    differing = (largest > 8) | (covered_a != covered_b)
+    classes = classify(actual, expected, tolerance)
+    assert classes.color_error.dtype == np.int16
+    assert np.array_equal(classes.color_error, largest)
+    assert np.array_equal(classes.differing, differing)
+
+    metrics = compare(actual, expected, tolerance).metrics
+    assert metrics.differing_pixels == int(differing.sum())
+    assert metrics.differing_fraction == float(differing.mean())
+    assert metrics.coverage_mismatch == int((covered_a != covered_b).sum())
+    assert metrics.max_color_error == int(largest.max())
+    assert metrics.rms == math.sqrt(float(np.square(signed.astype(np.int64)).sum()) / signed.size)
