@@ -99,10 +99,10 @@ def rotation_matrices(value: ArrayLike, name: str, *, atol: float = ROTATION_ATO
         orthogonality, determinant = checks[..., 0], checks[..., 1]
     else:  # one matrix: the same kernel on its nine entries as floats, the same bits
         # without numpy's overhead on one-element arrays, which is most of the cost
-        orthogonality, determinant = (
-            np.asarray(value, float)
-            for value in _orthogonality_and_determinant(rotation.ravel().tolist())
-        )
+        worst, det = _orthogonality_and_determinant(rotation.ravel().tolist())
+        if worst <= atol and abs(det - 1.0) <= atol:
+            return rotation
+        orthogonality, determinant = np.asarray(worst, float), np.asarray(det, float)
     bad = (orthogonality > atol) | (np.abs(determinant - 1.0) > atol)
     if np.any(bad):
         index = np.unravel_index(int(np.argmax(bad)), bad.shape) if bad.ndim else ()

@@ -12,6 +12,8 @@ shapes: vectors ``(..., 3)``, rotations ``(..., 3, 3)``, transforms
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -127,8 +129,20 @@ def rotation_angle(rotation: ArrayLike, *, atol: float = ROTATION_ATOL) -> Float
 
     For when only the angle is wanted: the axis costs most of the logarithm.
     """
-    _, sin, cos = _skew_sine_cosine(rotation_matrices(rotation, "rotation", atol=atol))
+    r = rotation_matrices(rotation, "rotation", atol=atol)
+    if r.ndim == 2:  # one matrix (every check's rotation gap): its entries as floats
+        return np.asarray(np.arctan2(*_sine_cosine_of_one(r.tolist())))
+    _, sin, cos = _skew_sine_cosine(r)
     return np.asarray(np.arctan2(sin, cos))
+
+
+def _sine_cosine_of_one(rows: list[list[float]]) -> tuple[float, float]:
+    """:func:`_skew_sine_cosine`'s |v| and cos θ of one matrix, in the order of numpy's
+    reductions over its three terms ((first + second) + third: the same bits, which a
+    test holds), without numpy's overhead on three-element arrays."""
+    (a, b, c), (d, e, f), (g, h, i) = rows
+    x, y, z = 0.5 * (h - f), 0.5 * (c - g), 0.5 * (d - b)
+    return math.sqrt((x * x + y * y) + z * z), 0.5 * (((a + e) + i) - 1.0)
 
 
 def _skew_sine_cosine(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

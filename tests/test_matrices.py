@@ -153,6 +153,22 @@ def test_rotation_angle_broadcasts() -> None:
     np.testing.assert_allclose(rotation_angle(r), angles_, atol=1e-12)
 
 
+def test_the_angle_of_one_matrix_is_the_same_bits_as_numpy_s_reductions_give() -> None:
+    """One matrix goes through a float path (rotation gaps, one per check); it must give
+    the bits of the array path, which reduces with numpy."""
+    from harness.matrices import _skew_sine_cosine
+
+    rng = np.random.default_rng(11)
+    count = 4000
+    turns = matrix_from_axis_angle(rng.normal(size=(count, 3)), rng.uniform(0, np.pi, count))
+    tiny = matrix_from_axis_angle(rng.normal(size=(count, 3)), rng.uniform(0, 1e-6, count))
+    gaps = turns @ np.swapaxes(turns, -1, -2)  # products a hair from the identity
+    for r in (*turns, *tiny, *gaps, np.eye(3), np.diag([1.0, -1.0, -1.0])):
+        _, sin, cos = _skew_sine_cosine(r)
+        assert rotation_angle(r) == np.arctan2(sin, cos)
+        assert rotation_angle(r).shape == ()
+
+
 def test_log_of_identity_is_zero_about_x() -> None:
     axis, angle = axis_angle_from_matrix(np.eye(3))
     assert angle == 0.0
