@@ -140,10 +140,12 @@ class _Target:
         try:
             import pyrender
 
+            from harness.readback import read_depth_fast
             from harness.stage import Stage
 
             _key_contexts_by_address()
             offscreen = pyrender.OffscreenRenderer(width, height)
+            read_depth_fast(offscreen)
         except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
             raise RendererUnavailable(_explain(backend, exc)) from None
         return cls(offscreen=offscreen, stage=Stage())

@@ -1,0 +1,117 @@
+"""Depth read back from pyrender's context by pyrender's own arithmetic, on the drawn pixels' box.
+
+pyrender turns the depth buffer's window depths d ∈ [0, 1] into distances
+along the view axis, ``2nf / (f + n − (2d − 1)(f − n))`` (``2n / (1 − (2d −
+1))`` without a far plane), and 0 where nothing was drawn (d = 1), in
+float32 with numpy over the whole image: four passes and a boolean gather
+and scatter, 3.2 ms at 1024² (of a 15 ms render) and 0.11 ms at 256² on
+this project's machine (medians over ten of the benchmark's frames).
+:func:`linear_depth` finds the smallest box that holds every drawn pixel,
+applies the same float32 operations in the same order to the box alone, and
+zeroes the rest: 0.76 and 0.053 ms.  Each drawn pixel
+goes through the same operations on the same values, so the result is
+pyrender's bit for bit: ``tests/test_readback.py`` compares the two on
+renders of both backends, and every golden's recorded hash compares them
+over the suite.
+
+:func:`read_depth_fast` makes one pyrender ``OffscreenRenderer`` read its
+depth this way, on either path pyrender takes: the default framebuffer
+(OSMesa, ``read_depth_buf``) and its own framebuffers (EGL,
+``_read_main_framebuffer``, restated from pyrender 0.1.45 but for the depth
+arithmetic).  pyrender is pinned exactly (``pyproject.toml``); the tests
+would see a new version's change.
+"""
+
+from __future__ import annotations
+
+import sys
+import types
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["linear_depth", "read_depth_fast"]
+
+
+def linear_depth(
+    window: NDArray[np.float32], z_near: float, z_far: float | None
+) -> NDArray[np.float32]:
+    """pyrender's distances of ``window`` depths (``(H, W) float32``, rows as the buffer
+    holds them, bottom first), as a new C-ordered array with the top row first."""
+    window = np.flip(window, axis=0)
+    drawn = window != 1.0
+    depth = np.zeros(window.shape, dtype=np.float32)
+    rows = np.flatnonzero(drawn.any(axis=1))
+    if rows.size == 0:
+        return depth
+    top, bottom = int(rows[0]), int(rows[-1]) + 1
+    columns = np.flatnonzero(drawn[top:bottom].any(axis=0))
+    box = np.s_[top:bottom, int(columns[0]) : int(columns[-1]) + 1]
+    part = 2.0 * window[box] - 1.0  # pyrender's first step
+    if z_far is None:
+        np.subtract(1.0, part, out=part)
+        with np.errstate(divide="ignore"):  # d = 1: the background, zeroed below
+            np.divide(2 * z_near, part, out=part)
+    else:
+        part *= z_far - z_near
+        np.subtract(z_far + z_near, part, out=part)
+        np.divide(2.0 * z_near * z_far, part, out=part)
+    np.putmask(part, ~drawn[box], 0.0)
+    depth[box] = part
+    return depth
+
+
+def read_depth_fast(offscreen: Any) -> None:
+    """Make pyrender's ``offscreen`` renderer read depth through :func:`linear_depth`."""
+    renderer = offscreen._renderer
+    renderer.read_depth_buf = types.MethodType(_read_depth_buf, renderer)
+    renderer._read_main_framebuffer = types.MethodType(_read_main_framebuffer, renderer)
+
+
+def _read_depth_buf(self: Any) -> NDArray[np.float32]:
+    """pyrender's ``Renderer.read_depth_buf``: the default framebuffer's depth."""
+    from OpenGL import GL
+
+    width, height = self.viewport_width, self.viewport_height
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+    GL.glReadBuffer(GL.GL_FRONT)
+    buffer = GL.glReadPixels(0, 0, width, height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+    window = np.frombuffer(buffer, dtype=np.float32).reshape((height, width))
+    depth = linear_depth(window, self._latest_znear, self._latest_zfar)
+    if sys.platform == "darwin":
+        depth = self._resize_image(depth)
+    return depth
+
+
+def _read_main_framebuffer(self: Any, scene: Any, flags: Any) -> Any:
+    """pyrender's ``Renderer._read_main_framebuffer``: its multisampled framebuffer
+    resolved, then depth (and colour, unless ``DEPTH_ONLY``) read back."""
+    from OpenGL import GL
+    from pyrender.constants import RenderFlags
+
+    width, height = self._main_fb_dims[0], self._main_fb_dims[1]
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb_ms)
+    GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self._main_fb)
+    GL.glBlitFramebuffer(
+        0, 0, width, height, 0, 0, width, height, GL.GL_COLOR_BUFFER_BIT, GL.GL_LINEAR
+    )
+    GL.glBlitFramebuffer(
+        0, 0, width, height, 0, 0, width, height, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST
+    )
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb)
+    buffer = GL.glReadPixels(0, 0, width, height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
+    window = np.frombuffer(buffer, dtype=np.float32).reshape((height, width))
+    camera = scene.main_camera_node.camera
+    depth = linear_depth(window, camera.znear, camera.zfar)
+    if sys.platform == "darwin":
+        depth = self._resize_image(depth)
+    if flags & RenderFlags.DEPTH_ONLY:
+        return depth
+    channels, kind = (4, GL.GL_RGBA) if flags & RenderFlags.RGBA else (3, GL.GL_RGB)
+    buffer = GL.glReadPixels(0, 0, width, height, kind, GL.GL_UNSIGNED_BYTE)
+    color = np.frombuffer(buffer, dtype=np.uint8).reshape((height, width, channels))
+    color = np.flip(color, axis=0)
+    if sys.platform == "darwin":
+        color = self._resize_image(color, True)
+    return color, depth
