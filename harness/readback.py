@@ -66,6 +66,7 @@ def read_depth_fast(offscreen: Any) -> None:
     """Make pyrender's ``offscreen`` renderer read depth through :func:`linear_depth`."""
     renderer = offscreen._renderer
     renderer.read_depth_buf = types.MethodType(_read_depth_buf, renderer)
+    renderer.read_color_buf = types.MethodType(_read_color_buf, renderer)
     renderer._read_main_framebuffer = types.MethodType(_read_main_framebuffer, renderer)
 
 
@@ -76,8 +77,7 @@ def _read_depth_buf(self: Any) -> NDArray[np.float32]:
     width, height = self.viewport_width, self.viewport_height
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
     GL.glReadBuffer(GL.GL_FRONT)
-    buffer = GL.glReadPixels(0, 0, width, height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
-    window = np.frombuffer(buffer, dtype=np.float32).reshape((height, width))
+    window = _read_pixels(width, height, GL.GL_DEPTH_COMPONENT, 1)
     depth = linear_depth(window, self._latest_znear, self._latest_zfar)
     if sys.platform == "darwin":
         depth = self._resize_image(depth)
@@ -100,18 +100,51 @@ def _read_main_framebuffer(self: Any, scene: Any, flags: Any) -> Any:
         0, 0, width, height, 0, 0, width, height, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST
     )
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb)
-    buffer = GL.glReadPixels(0, 0, width, height, GL.GL_DEPTH_COMPONENT, GL.GL_FLOAT)
-    window = np.frombuffer(buffer, dtype=np.float32).reshape((height, width))
+    window = _read_pixels(width, height, GL.GL_DEPTH_COMPONENT, 1)
     camera = scene.main_camera_node.camera
     depth = linear_depth(window, camera.znear, camera.zfar)
     if sys.platform == "darwin":
         depth = self._resize_image(depth)
     if flags & RenderFlags.DEPTH_ONLY:
         return depth
-    channels, kind = (4, GL.GL_RGBA) if flags & RenderFlags.RGBA else (3, GL.GL_RGB)
-    buffer = GL.glReadPixels(0, 0, width, height, kind, GL.GL_UNSIGNED_BYTE)
-    color = np.frombuffer(buffer, dtype=np.uint8).reshape((height, width, channels))
-    color = np.flip(color, axis=0)
+    kind, channels = (GL.GL_RGBA, 4) if flags & RenderFlags.RGBA else (GL.GL_RGB, 3)
+    color = np.flip(_read_pixels(width, height, kind, channels), axis=0)
     if sys.platform == "darwin":
         color = self._resize_image(color, True)
     return color, depth
+
+
+def _read_color_buf(self: Any) -> NDArray[np.uint8]:
+    """pyrender's ``Renderer.read_color_buf``: the default framebuffer's colour."""
+    from OpenGL import GL
+
+    width, height = self.viewport_width, self.viewport_height
+    GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+    GL.glReadBuffer(GL.GL_FRONT)
+    color = np.flip(_read_pixels(width, height, GL.GL_RGB, 3), axis=0)
+    if sys.platform == "darwin":
+        color = self._resize_image(color, True)
+    return color
+
+
+def _read_pixels(width: int, height: int, kind: int, channels: int) -> NDArray[Any]:
+    """``glReadPixels`` of the whole viewport into a new array, rows bottom first:
+    depth as ``(H, W) float32``, colour as ``(H, W, channels) uint8``.
+
+    PyOpenGL's own call fills an array it has zeroed and, for bytes, copies
+    that into a ``bytes`` object, which pyrender then wraps: two passes over
+    the image that the pixels do not need.  The transfer modes are PyOpenGL's
+    for its own arrays (``SetupPixelRead``), so the bytes are the same.
+    """
+    from OpenGL import GL, images
+
+    if kind == GL.GL_DEPTH_COMPONENT:
+        pixels: NDArray[Any] = np.empty((height, width), dtype=np.float32)
+        kind_of_value = GL.GL_FLOAT
+    else:
+        pixels = np.empty((height, width, channels), dtype=np.uint8)
+        kind_of_value = GL.GL_UNSIGNED_BYTE
+    images.setupDefaultTransferMode()
+    images.rankPacking(3)  # what SetupPixelRead sets for a (width, height) read
+    GL.glReadPixels(0, 0, width, height, kind, kind_of_value, pixels)
+    return pixels

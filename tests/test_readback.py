@@ -63,7 +63,9 @@ def test_a_render_reads_the_depth_pyrender_reads(gl: PyrenderRenderer) -> None:
     for size in ((256, 256), (61, 97)):
         for transform, pivot in placements():
             fast = renders(gl, size, transform, pivot)
-            assert fast[1].tobytes() == without_fast_depth(gl, size, transform, pivot)[1].tobytes()
+            slow = without_fast_depth(gl, size, transform, pivot)
+            assert fast[1].tobytes() == slow[1].tobytes()
+            assert fast[0].tobytes() == slow[0].tobytes()
             coverage.append(float((fast[1] > 0).mean()))
     assert min(coverage) == 0.0
     assert max(coverage) == 1.0
@@ -133,7 +135,7 @@ def without_fast_depth(
     """The same frame read back by pyrender's own methods."""
     offscreen = gl._target(size).offscreen
     renderer = offscreen._renderer
-    del renderer.read_depth_buf, renderer._read_main_framebuffer
+    del renderer.read_depth_buf, renderer.read_color_buf, renderer._read_main_framebuffer
     try:
         return renders(gl, size, transform, pivot)
     finally:
