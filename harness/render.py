@@ -6,7 +6,8 @@ is handed one, so its logic runs without OpenGL against a fake in tests,
 and each parallel worker hands it its own.
 
 :class:`PyrenderRenderer` is the real one: OSMesa or EGL through pyrender,
-with one off-screen context per image size.  :func:`shared_renderer` gives
+with one off-screen context per image size, whose pixels are read back by
+:mod:`harness.readback` (pyrender's bytes, with fewer passes over them).  :func:`shared_renderer` gives
 the process's renderer for a backend; only the edges (the CLI, the pytest
 plugin, a worker process) call it.  A renderer is never deleted while the
 process runs: EGL's ``delete()`` terminates the display that every EGL
