@@ -1,6 +1,6 @@
 """The floor ``bench_check.py`` measures ``harness check`` against, as a process of its own.
 
-    python benchmarks/bare_render.py POSES.npz [--digest]
+    python benchmarks/bare_render.py POSES.npz [--digest] [--direct-readback]
 
 It never imports ``harness``: it builds the same stage as ``harness.stage``
 (the face-coloured cube, the pivot marker, camera and lights) with trimesh
@@ -14,6 +14,11 @@ the harness's cost.
 ``--digest`` prints one SHA-256 of every image's colour and depth bytes, in
 order, so that the benchmark can confirm that this script renders the very
 pixels ``check`` does; it is off while timing.
+
+``--direct-readback`` reads colour and depth back as ``harness.readback``
+does (restated here: the same bytes as pyrender's readback, with fewer
+passes over them), so that the harness's faster readback is not counted as
+less overhead: the benchmark's like-for-like baseline.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import argparse
 import ctypes
 import hashlib
 import os
+import types
 from typing import Any
 
 os.environ["PYOPENGL_PLATFORM"] = "osmesa"  # before OpenGL is first imported
@@ -86,10 +92,60 @@ def key_contexts_by_address() -> None:
     OpenGL.contextdata.getContext = get_context
 
 
+def read_back_directly(offscreen: Any) -> None:
+    """harness.readback, restated: glReadPixels into arrays of our own, and pyrender's
+    depth arithmetic on the box that holds the drawn pixels (this stage's camera has a
+    far plane)."""
+    from OpenGL import GL, images
+
+    def read_pixels(width: int, height: int, kind: int, shape: Any, dtype: Any, of: int) -> Any:
+        pixels = np.empty(shape, dtype)
+        images.setupDefaultTransferMode()
+        images.rankPacking(3)
+        GL.glReadPixels(0, 0, width, height, kind, of, pixels)
+        return pixels
+
+    def read_color_buf(self: Any) -> Any:
+        width, height = self.viewport_width, self.viewport_height
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+        GL.glReadBuffer(GL.GL_FRONT)
+        color = read_pixels(
+            width, height, GL.GL_RGB, (height, width, 3), np.uint8, GL.GL_UNSIGNED_BYTE
+        )
+        return np.flip(color, axis=0)
+
+    def read_depth_buf(self: Any) -> Any:
+        width, height = self.viewport_width, self.viewport_height
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
+        GL.glReadBuffer(GL.GL_FRONT)
+        shape = (height, width)
+        window = read_pixels(width, height, GL.GL_DEPTH_COMPONENT, shape, np.float32, GL.GL_FLOAT)
+        window = np.flip(window, axis=0)
+        near, far = self._latest_znear, self._latest_zfar
+        drawn = window != 1.0
+        depth = np.zeros(shape, np.float32)
+        rows = np.flatnonzero(drawn.any(axis=1))
+        if rows.size:
+            columns = np.flatnonzero(drawn[rows[0] : rows[-1] + 1].any(axis=0))
+            box = np.s_[rows[0] : rows[-1] + 1, columns[0] : columns[-1] + 1]
+            part = 2.0 * window[box] - 1.0
+            part *= far - near
+            np.subtract(far + near, part, out=part)
+            np.divide(2.0 * near * far, part, out=part)
+            np.putmask(part, ~drawn[box], 0.0)
+            depth[box] = part
+        return depth
+
+    renderer = offscreen._renderer
+    renderer.read_color_buf = types.MethodType(read_color_buf, renderer)
+    renderer.read_depth_buf = types.MethodType(read_depth_buf, renderer)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("poses")
     parser.add_argument("--digest", action="store_true")
+    parser.add_argument("--direct-readback", action="store_true")
     args = parser.parse_args()
     work = np.load(args.poses)
     key_contexts_by_address()
@@ -101,6 +157,8 @@ def main() -> None:
         size = (int(width), int(height))
         if size not in stages:
             stages[size] = (pyrender.OffscreenRenderer(*size), *stage())
+            if args.direct_readback:
+                read_back_directly(stages[size][0])
         renderer, scene, cube, marker = stages[size]
         scene.set_pose(cube, pose=pose)
         marker_pose = np.eye(4)

@@ -10,8 +10,13 @@ and taking medians; min, median and max are printed.  Sections:
            ``benchmarks/bare_render.py`` as a process of its own: the same
            renders at the same sizes by a script that never imports the
            harness (it reads the poses from a file the benchmark writes, so
-           the harness's pose math counts as the harness's cost).  Before
-           timing, the bare script's pixels are shown to be the harness's.
+           the harness's pose math counts as the harness's cost).  The bare
+           script reads back as the harness does (``--direct-readback``),
+           so that what the harness saves in pyrender's readback is not
+           counted as less overhead; the default suite is also timed against
+           the bare script reading back as pyrender does.  Before timing,
+           the bare script's pixels, both ways, are shown to be the
+           harness's.
            On the default suite (goal ≤ 1.15), on a generated suite of
            ``--renders`` renders at 256² (goal ≤ 1.10), and at each of
            ``--sizes`` on generated scenes of ``--size-renders`` renders.
@@ -173,15 +178,19 @@ def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
         image = shared_renderer("osmesa").render(pose, (pivot[0], pivot[1], pivot[2]), size)
         digest.update(np.ascontiguousarray(image.color).data)
         digest.update(np.ascontiguousarray(image.depth).data)
-    bare = subprocess.run(
-        [sys.executable, str(BARE_SCRIPT), str(first), "--digest"],
-        env=ENVIRONMENT,
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout.strip()
-    if bare != digest.hexdigest():
-        raise SystemExit(f"{load.label}: bare_render.py renders other pixels than the harness")
+    for flags in ((), LIKE_FOR_LIKE):
+        bare = subprocess.run(
+            [sys.executable, str(BARE_SCRIPT), str(first), "--digest", *flags],
+            env=ENVIRONMENT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        if bare != digest.hexdigest():
+            raise SystemExit(
+                f"{load.label}: bare_render.py {' '.join(flags)} renders other pixels "
+                "than the harness"
+            )
 
 
 @dataclass(frozen=True)
@@ -205,12 +214,17 @@ class Paired:
         return statistics.median(self.check.cpus()) / statistics.median(self.bare.cpus())
 
 
-def paired(load: Workload, pairs: int) -> Paired:
+#: The bare script reads back as the harness does (harness.readback, restated there):
+#: what the harness saves in pyrender's readback is rendering done better, not overhead.
+LIKE_FOR_LIKE = ("--direct-readback",)
+
+
+def paired(load: Workload, pairs: int, bare_flags: Sequence[str] = LIKE_FOR_LIKE) -> Paired:
     check, bare = Spread(), Spread()
     run_process(load.check_argv())  # warm: page cache, compiled scene scripts
-    run_process(load.bare_argv())
+    run_process(load.bare_argv(*bare_flags))
     for i in range(pairs):
-        order = [(check, load.check_argv()), (bare, load.bare_argv())]
+        order = [(check, load.check_argv()), (bare, load.bare_argv(*bare_flags))]
         for into, argv in order if i % 2 == 0 else order[::-1]:
             into.timings.append(run_process(argv))
     return Paired(load.label, load.renders, check, bare)
@@ -374,18 +388,25 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
     print("whole process, check against bare_render.py, alternating pairs:")
     default = workload("default", ROOT / "scenes", ROOT / "golden", work)
     confirm_same_pixels(default, work, limit=default.renders)
-    loads = [
-        ("default suite, 256²", default, "≤ 1.15"),
-        ("generated, 256²", generated_workload("long", 256, args.renders, work), "≤ 1.10"),
+    pyrender_s_readback = "default suite, 256², bare reading back as pyrender does"
+    loads: list[tuple[str, Workload, str, Sequence[str]]] = [
+        ("default suite, 256²", default, "≤ 1.15", LIKE_FOR_LIKE),
+        (pyrender_s_readback, default, "-", ()),
+        (
+            "generated, 256²",
+            generated_workload("long", 256, args.renders, work),
+            "≤ 1.10",
+            LIKE_FOR_LIKE,
+        ),
     ]
     for size in (int(s) for s in args.sizes.split(",") if s):
         load = generated_workload(f"size{size}", size, args.size_renders, work)
-        loads.append((f"generated, {size}²", load, "-"))
+        loads.append((f"generated, {size}²", load, "-", LIKE_FOR_LIKE))
     table = []
-    for name, load, goal in loads:
+    for name, load, goal, bare_flags in loads:
         if load is not default:
             confirm_same_pixels(load, work)
-        result = paired(load, args.pairs)
+        result = paired(load, args.pairs, bare_flags)
         print_paired(result, goal)
         per_pair = f"{min(result.ratios()):.3f}–{max(result.ratios()):.3f}"
         table.append(

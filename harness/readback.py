@@ -1,4 +1,4 @@
-"""Depth read back from pyrender's context by pyrender's own arithmetic, on the drawn pixels' box.
+"""Colour and depth read back from pyrender's context: pyrender's bytes, with fewer passes.
 
 pyrender turns the depth buffer's window depths d ∈ [0, 1] into distances
 along the view axis, ``2nf / (f + n − (2d − 1)(f − n))`` (``2n / (1 − (2d −
@@ -14,12 +14,12 @@ pyrender's bit for bit: ``tests/test_readback.py`` compares the two on
 renders of both backends, and every golden's recorded hash compares them
 over the suite.
 
-:func:`read_depth_fast` makes one pyrender ``OffscreenRenderer`` read its
-depth this way, on either path pyrender takes: the default framebuffer
-(OSMesa, ``read_depth_buf``) and its own framebuffers (EGL,
-``_read_main_framebuffer``, restated from pyrender 0.1.45 but for the depth
-arithmetic).  pyrender is pinned exactly (``pyproject.toml``); the tests
-would see a new version's change.
+:func:`read_back_directly` makes one pyrender ``OffscreenRenderer`` read
+back this way, on either path pyrender takes: the default framebuffer
+(OSMesa, ``read_color_buf`` and ``read_depth_buf``) and its own framebuffers
+(EGL, ``_read_main_framebuffer``), each restated from pyrender 0.1.45 but for
+the depth arithmetic and :func:`_read_pixels`.  pyrender is pinned exactly
+(``pyproject.toml``); the tests would see a new version's change.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["linear_depth", "read_depth_fast"]
+__all__ = ["linear_depth", "read_back_directly"]
 
 
 def linear_depth(
@@ -49,21 +49,29 @@ def linear_depth(
     columns = np.flatnonzero(drawn[top:bottom].any(axis=0))
     box = np.s_[top:bottom, int(columns[0]) : int(columns[-1]) + 1]
     part = 2.0 * window[box] - 1.0  # pyrender's first step
-    if z_far is None:
-        np.subtract(1.0, part, out=part)
-        with np.errstate(divide="ignore"):  # d = 1: the background, zeroed below
+    # The background inside the box is computed too (and zeroed below): its d = 1
+    # divides by 0 without a far plane, or with f/n beyond float32's 2²⁴.
+    with np.errstate(divide="ignore"):
+        if z_far is None:
+            np.subtract(1.0, part, out=part)
             np.divide(2 * z_near, part, out=part)
-    else:
-        part *= z_far - z_near
-        np.subtract(z_far + z_near, part, out=part)
-        np.divide(2.0 * z_near * z_far, part, out=part)
+        else:
+            part *= z_far - z_near
+            np.subtract(z_far + z_near, part, out=part)
+            np.divide(2.0 * z_near * z_far, part, out=part)
     np.putmask(part, ~drawn[box], 0.0)
     depth[box] = part
     return depth
 
 
-def read_depth_fast(offscreen: Any) -> None:
-    """Make pyrender's ``offscreen`` renderer read depth through :func:`linear_depth`."""
+def read_back_directly(offscreen: Any) -> None:
+    """Make pyrender's ``offscreen`` renderer read back as this module does.
+
+    The methods are set on its ``Renderer`` instance, which pyrender makes
+    again if the viewport of an OSMesa ``OffscreenRenderer`` is resized; the
+    harness never resizes one (a context per size), and a new instance would
+    read back pyrender's way, the same bytes, only slower.
+    """
     renderer = offscreen._renderer
     renderer.read_depth_buf = types.MethodType(_read_depth_buf, renderer)
     renderer.read_color_buf = types.MethodType(_read_color_buf, renderer)
@@ -134,7 +142,8 @@ def _read_pixels(width: int, height: int, kind: int, channels: int) -> NDArray[A
     PyOpenGL's own call fills an array it has zeroed and, for bytes, copies
     that into a ``bytes`` object, which pyrender then wraps: two passes over
     the image that the pixels do not need.  The transfer modes are PyOpenGL's
-    for its own arrays (``SetupPixelRead``), so the bytes are the same.
+    for its own arrays (``SetupPixelRead``), so the bytes are the same.  Colour
+    is read-only, as pyrender's was; depth is writable, as pyrender's was.
     """
     from OpenGL import GL, images
 
@@ -147,4 +156,6 @@ def _read_pixels(width: int, height: int, kind: int, channels: int) -> NDArray[A
     images.setupDefaultTransferMode()
     images.rankPacking(3)  # what SetupPixelRead sets for a (width, height) read
     GL.glReadPixels(0, 0, width, height, kind, kind_of_value, pixels)
+    if kind != GL.GL_DEPTH_COMPONENT:
+        pixels.flags.writeable = False  # as pyrender's view of bytes: hashed as it is
     return pixels

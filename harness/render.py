@@ -7,9 +7,9 @@ and each parallel worker hands it its own.
 
 :class:`PyrenderRenderer` is the real one: OSMesa or EGL through pyrender,
 with one off-screen context per image size, whose pixels are read back by
-:mod:`harness.readback` (pyrender's bytes, with fewer passes over them).  :func:`shared_renderer` gives
-the process's renderer for a backend; only the edges (the CLI, the pytest
-plugin, a worker process) call it.  A renderer is never deleted while the
+:mod:`harness.readback` (pyrender's bytes, with fewer passes over them).
+:func:`shared_renderer` gives the process's renderer for a backend; only the
+edges (the CLI, the pytest plugin, a worker process) call it.  A renderer is never deleted while the
 process runs: EGL's ``delete()`` terminates the display that every EGL
 renderer in the process shares.  Work spread over processes must *spawn*
 them: a fork()ed child of a process that has made an llvmpipe context hangs.
@@ -141,12 +141,12 @@ class _Target:
         try:
             import pyrender
 
-            from harness.readback import read_depth_fast
+            from harness.readback import read_back_directly
             from harness.stage import Stage
 
             _key_contexts_by_address()
             offscreen = pyrender.OffscreenRenderer(width, height)
-            read_depth_fast(offscreen)
+            read_back_directly(offscreen)
         except Exception as exc:  # pyrender raises bare Exceptions and OpenGL errors
             raise RendererUnavailable(_explain(backend, exc)) from None
         return cls(offscreen=offscreen, stage=Stage())

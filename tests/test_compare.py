@@ -224,7 +224,11 @@ def test_classes_and_metrics_are_their_definitions_on_the_whole_image_bit_for_bi
     color[patch] = rng.integers(0, 256, size=(int(patch.sum()), 3), dtype=np.uint8)
     depth[rng.random((64, 64)) < 0.1] = 0.0  # coverage changes
     depth[rng.random((64, 64)) < 0.1] += np.float32(3e-4)
-    actual, expected = RenderedImage(color=color[::-1][::-1], depth=depth), base
+    # flipped views, as renders are (rows bottom first in memory)
+    flipped = RenderedImage(color=np.flip(np.flip(color, 0).copy(), 0), depth=depth)
+    base = RenderedImage(color=np.flip(np.flip(base.color, 0).copy(), 0), depth=base.depth)
+    assert flipped.color.strides[0] < 0
+    actual, expected = flipped, base
     tolerance = Tolerance(color_threshold=8)
 
     signed = actual.color.astype(np.int16) - expected.color.astype(np.int16)

@@ -13,6 +13,8 @@ from harness import heap
 
 ROOT = Path(__file__).resolve().parent.parent
 GLIBC = heap._glibc()
+MALLOC_SETTINGS = ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")
+UNTUNED = {name: value for name, value in os.environ.items() if name not in MALLOC_SETTINGS}
 
 # Eight 4 MB arrays a frame, all dropped together (as check drops a frame's images).
 FRAMES = """
@@ -37,7 +39,7 @@ def page_faults(mode: str) -> int:
         [sys.executable, "-c", FRAMES, mode],
         capture_output=True,
         text=True,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        env={**UNTUNED, "PYTHONPATH": str(ROOT)},
         check=True,
     )
     return int(done.stdout)
@@ -56,4 +58,20 @@ def test_without_glibc_nothing_changes(monkeypatch: pytest.MonkeyPatch) -> None:
         raise ValueError(f"unrecognized configuration name {name!r}")
 
     monkeypatch.setattr(os, "confstr", no_confstr)
+    assert heap.keep_freed_memory() is False
+
+
+@pytest.mark.skipif(not GLIBC, reason="malloc's thresholds are glibc's")
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("MALLOC_TRIM_THRESHOLD_", "1000000"),
+        ("MALLOC_MMAP_THRESHOLD_", "65536"),
+        ("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1000000"),
+    ],
+)
+def test_a_threshold_set_in_the_environment_is_left_as_it_is(
+    monkeypatch: pytest.MonkeyPatch, name: str, value: str
+) -> None:
+    monkeypatch.setenv(name, value)
     assert heap.keep_freed_memory() is False

@@ -1,10 +1,11 @@
-"""harness.readback: depth read back bit for bit as pyrender reads it, on both of its paths."""
+"""harness.readback: colour and depth read back bit for bit as pyrender reads them."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 import textwrap
+import warnings
 from collections.abc import Iterator
 from typing import Any
 
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from harness import matrices
-from harness.readback import linear_depth, read_depth_fast
+from harness.readback import linear_depth, read_back_directly
 from harness.render import PyrenderRenderer, shared_renderer
 from tests.conftest import ROOT
 
@@ -56,6 +57,17 @@ def test_linear_depth_is_pyrenders_bit_for_bit(planes: tuple[float, float | None
         assert got.tobytes() == np.ascontiguousarray(expected).tobytes()
 
 
+def test_the_background_computed_in_the_box_raises_no_warning_pyrender_would_not() -> None:
+    """With f/n beyond 2²⁴, (f + n) − (f − n) rounds to 0 in float32: d = 1 divides by 0
+    in the box, and is zeroed; pyrender never computes it."""
+    window = np.array([[0.5, 1.0, 0.5]], np.float32)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        expected = pyrender_linear_depth(window, 1e-3, 1e6)
+        got = linear_depth(window, 1e-3, 1e6)
+    assert got.tobytes() == expected.tobytes()
+
+
 def test_a_render_reads_the_depth_pyrender_reads(gl: PyrenderRenderer) -> None:
     """The default framebuffer (OSMesa): ours against pyrender's own method, on the same
     frames, from nothing drawn to a frame the cube fills."""
@@ -63,9 +75,10 @@ def test_a_render_reads_the_depth_pyrender_reads(gl: PyrenderRenderer) -> None:
     for size in ((256, 256), (61, 97)):
         for transform, pivot in placements():
             fast = renders(gl, size, transform, pivot)
-            slow = without_fast_depth(gl, size, transform, pivot)
+            slow = pyrender_s_own_readback(gl, size, transform, pivot)
             assert fast[1].tobytes() == slow[1].tobytes()
             assert fast[0].tobytes() == slow[0].tobytes()
+            assert not fast[0].flags.writeable  # as pyrender's colour: what is hashed stays
             coverage.append(float((fast[1] > 0).mean()))
     assert min(coverage) == 0.0
     assert max(coverage) == 1.0
@@ -87,11 +100,11 @@ def test_egl_framebuffers_read_the_depth_pyrender_reads() -> None:
         import os
         os.environ["PYOPENGL_PLATFORM"] = "egl"
         from harness.render import shared_renderer
-        from tests.test_readback import placements, renders, without_fast_depth
+        from tests.test_readback import placements, renders, pyrender_s_own_readback
         gl = shared_renderer("egl")
         for transform, pivot in placements():
             fast = renders(gl, (128, 96), transform, pivot)
-            slow = without_fast_depth(gl, (128, 96), transform, pivot)
+            slow = pyrender_s_own_readback(gl, (128, 96), transform, pivot)
             assert fast[1].tobytes() == slow[1].tobytes()
             assert fast[0].tobytes() == slow[0].tobytes()
         print("same")
@@ -129,7 +142,7 @@ def renders(gl: PyrenderRenderer, size: tuple[int, int], transform: Any, pivot: 
     return target.offscreen.render(target.stage.scene)
 
 
-def without_fast_depth(
+def pyrender_s_own_readback(
     gl: PyrenderRenderer, size: tuple[int, int], transform: Any, pivot: Any
 ) -> Any:
     """The same frame read back by pyrender's own methods."""
@@ -139,4 +152,4 @@ def without_fast_depth(
     try:
         return renders(gl, size, transform, pivot)
     finally:
-        read_depth_fast(offscreen)
+        read_back_directly(offscreen)
