@@ -616,23 +616,28 @@ def test_list_loads_no_renderer_and_no_image_library(tmp_path: Path) -> None:
     assert not {name.partition(".")[0] for name in loaded} & (HEAVY - {"numpy"})
 
 
-def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None:
+def write_pair(project: Project, check: str) -> None:
+    """A scene ``pair`` of two 64² frames 40° apart, joined by one ``check`` (differ, measure)."""
     project.write_script(
         "pair",
-        """
+        f"""
         from harness.frames import Pose
         from harness.rotations import AxisAngle
-        from harness.scene import Scene, differ
+        from harness.scene import Scene, {check}
 
         SCENE = Scene(
             name="pair",
             size=(64, 64),
-            frames=[Pose(name=f"a{angle}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle))
+            frames=[Pose(name=f"a{{angle}}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle))
                     for angle in (0, 40)],
-            checks=[differ("a0", "a40")],
+            checks=[{check}("a0", "a40")],
         )
         """,
     )
+
+
+def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None:
+    write_pair(project, "differ")
     argv = ["check", *project.args("--out", str(project.out))]
     loaded = modules_loaded_by(tmp_path, f"from harness.cli import main; main({argv!r})")
     (check,) = json.loads((project.out / "results.json").read_text())["scenes"][0]["checks"]
@@ -646,22 +651,7 @@ def test_a_passing_check_with_evidence_loads_no_openimageio(
     capsys: pytest.CaptureFixture[str], project: Project, tmp_path: Path
 ) -> None:
     """Evidence pictures and the report of a passing run need no image library."""
-    project.write_script(
-        "pair",
-        """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, measure
-
-        SCENE = Scene(
-            name="pair",
-            size=(64, 64),
-            frames=[Pose(name=f"a{angle}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle))
-                    for angle in (0, 40)],
-            checks=[measure("a0", "a40")],
-        )
-        """,
-    )
+    write_pair(project, "measure")
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
     argv = ["check", *project.args("--out", str(project.out))]
