@@ -278,6 +278,12 @@ def _peak_signal_noise_ratio(
     return np.float64(10 * np.log10((data_range**2) / mean_squared_error))
 
 
+def import_metrics() -> None:
+    """Import what :func:`structural_similarity_where_changed` needs (scikit-image's
+    metrics and, through them, scipy: 0.15–0.2 s), ahead of the first measured frame."""
+    from skimage.metrics import structural_similarity  # noqa: F401  (skimage loads lazily)
+
+
 def structural_similarity_where_changed(
     first: NDArray[np.uint8], second: NDArray[np.uint8], box: Box | None
 ) -> float:

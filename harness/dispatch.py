@@ -23,8 +23,9 @@ from harness.audit import warning_notes
 from harness.errors import UpdateInterrupted
 from harness.golden import GoldenStore, SceneUpdate
 from harness.invocation import AS_INSTALLED, Invocation
+from harness.jobs import worker_count
 from harness.loader import LoadedScene, Suite
-from harness.parallel import run_in_workers, worker_count
+from harness.parallel import run_in_workers
 from harness.provenance import Provenance
 from harness.results import RunResult, SceneResult
 from harness.runner import finish_update, not_written, remove_orphans, stage_frame
@@ -49,6 +50,7 @@ class RunOptions:
     hints: Invocation = AS_INSTALLED
     selection: Selection | None = None  # update SCENE/FRAME
     verify: bool = False  # check: decode every golden, even where the fast path would pass
+    render_apart: bool = False  # -j 1: render in the render process (harness.render_process)
 
 
 def plan(suite: Suite, names: list[str]) -> tuple[PlannedScene, ...]:
@@ -202,6 +204,7 @@ def unit_task(
         verify=options.verify,
         named=None if named is None else tuple(f for f in frames if f in named),
         size=loaded.scene.size,
+        render_apart=options.render_apart and worker_count(options.jobs) == 1,
     )
 
 

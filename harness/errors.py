@@ -23,6 +23,10 @@ class RendererUnavailable(HarnessError):
     """The OpenGL backend cannot be started."""
 
 
+class RenderFailed(HarnessError):
+    """A render was lost: its process failed or died (:mod:`harness.render_process`)."""
+
+
 class UsageError(HarnessError):
     """The command line asks for something that cannot be done (exit status 2)."""
 

@@ -17,7 +17,6 @@ the run finishes.
 from __future__ import annotations
 
 import multiprocessing
-import os
 import queue
 import time
 from collections import Counter
@@ -35,11 +34,6 @@ OnDone = Callable[[UnitTask, UnitOutcome], None]
 OnFailure = Callable[[UnitTask, str], UnitOutcome]
 
 _STARTED: Any = None  # in a worker: the queue it announces each task's start on
-
-
-def worker_count(jobs: int) -> int:
-    """``-j 0`` means one worker per core."""
-    return jobs if jobs > 0 else os.cpu_count() or 1
 
 
 def run_in_workers(
@@ -119,4 +113,4 @@ def _announced(task: UnitTask) -> UnitOutcome:
     return run_unit(task)
 
 
-__all__ = ["failed_unit", "run_in_workers", "worker_count"]
+__all__ = ["failed_unit", "run_in_workers"]

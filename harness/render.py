@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import itertools
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -65,6 +66,25 @@ class Renderer(Protocol):
         """Which object each pixel shows, ``(H, W) uint8``: :data:`BACKGROUND`,
         :data:`CUBE` or :data:`MARKER`.  Asked for when a frame fails, and by the
         audit ``update`` runs (:mod:`harness.audit`)."""
+        ...
+
+
+@dataclass(frozen=True)
+class RenderRequest:
+    """One render: the cube's ``4×4`` transform, its pivot and the image size."""
+
+    transform: FloatArray
+    pivot: Vector
+    size: Size
+
+
+@runtime_checkable
+class RendersAhead(Protocol):
+    """A renderer that can be handed many renders at once (:mod:`harness.render_process`):
+    it may render the next ones while the caller judges the last."""
+
+    def render_each(self, requests: Iterable[RenderRequest]) -> Iterator[RenderedImage]:
+        """The image of each request, in order; ``requests`` is drawn on lazily."""
         ...
 
 
@@ -174,29 +194,48 @@ def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
     Anything wrong with a frame's inputs (NaN, a zero axis, a value of the
     wrong type, a number so large that numpy warns of overflow, a transform
     beyond float32, which is what OpenGL is given) is that frame's error;
-    its neighbours still render.
+    its neighbours still render.  A renderer that :class:`RendersAhead` is
+    handed the scene's renders as one lazy stream, drawn on ahead of the
+    frames yielded; each frame's transforms are worked out once, when first
+    drawn.
     """
-    for frame in scene.frames:
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("error", RuntimeWarning)  # overflow is the frame's error
-                transforms = frame.transforms()
-            for name, transform in transforms.items():
-                if not np.all(np.abs(transform) <= _FLOAT32_MAX):  # NaN fails this too
-                    raise ValueError(
-                        f"representation {name!r} gives a transform that is not finite in float32"
-                    )
-        except Exception as exc:  # the inputs are the script's: any failure is the frame's
-            yield RenderedFrame(
-                frame=frame, images={}, error=f"{scene.name}/{frame.name}: {_reason(exc)}"
-            )
+    for_requests, for_frames = itertools.tee(_transforms(scene, frame) for frame in scene.frames)
+    requests = (
+        RenderRequest(transform, frame.pivot, scene.size)
+        for frame, transforms in for_requests
+        if not isinstance(transforms, str)
+        for transform in transforms.values()
+    )
+    if isinstance(renderer, RendersAhead):
+        images = renderer.render_each(requests)
+    else:  # one at a time, each when it is taken
+        images = (renderer.render(r.transform, r.pivot, r.size) for r in requests)
+    for frame, transforms in for_frames:
+        if isinstance(transforms, str):
+            yield RenderedFrame(frame=frame, images={}, error=transforms)
             continue
-        images = {}
-        for name, transform in transforms.items():
-            images[name] = renderer.render(transform, frame.pivot, scene.size)
+        rendered = {}
+        for name in transforms:
+            rendered[name] = next(images)
             if name == frame.representations[0]:  # judged by its hashes: hashed meanwhile
-                images[name].hash_in_background()
-        yield RenderedFrame(frame=frame, images=images, transforms=transforms)
+                rendered[name].hash_in_background()
+        yield RenderedFrame(frame=frame, images=rendered, transforms=transforms)
+
+
+def _transforms(scene: Scene, frame: Frame) -> tuple[Frame, dict[str, FloatArray] | str]:
+    """The frame's transforms by representation, or its error."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)  # overflow is the frame's error
+            transforms = frame.transforms()
+        for name, transform in transforms.items():
+            if not np.all(np.abs(transform) <= _FLOAT32_MAX):  # NaN fails this too
+                raise ValueError(
+                    f"representation {name!r} gives a transform that is not finite in float32"
+                )
+    except Exception as exc:  # the inputs are the script's: any failure is the frame's
+        return frame, f"{scene.name}/{frame.name}: {_reason(exc)}"
+    return frame, transforms
 
 
 def _reason(exc: Exception) -> str:

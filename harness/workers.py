@@ -18,20 +18,25 @@ import os
 import resource
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from harness.checkbook import CheckBook
+from harness.errors import RenderFailed
 from harness.evidence import EvidenceFolder
 from harness.golden import GoldenStore
 from harness.invocation import AS_INSTALLED, Invocation
 from harness.loader import load_scene
 from harness.provenance import Provenance
-from harness.render import render_frames, shared_renderer
+from harness.render import PyrenderRenderer, render_frames, shared_renderer
 from harness.results import CheckResult, FrameResult, SceneResult, Status
 from harness.runner import PrimaryRender, check_scene, primary_render
 from harness.scene import Scene
 from harness.selection import needed_part
 from harness.timeout import WorkTimedOut, deadline
 from harness.units import sub_scene
+
+if TYPE_CHECKING:
+    from harness.render_process import RenderProcess
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,6 +57,7 @@ class UnitTask:
     named: tuple[str, ...] | None = None  # update SCENE/FRAME: only these frames' goldens
     verify: bool = False  # check --verify
     size: tuple[int, int] | None = None  # the scene's: the renderer starts in a context of it
+    render_apart: bool = False  # render in the render process (harness.render_process)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,16 +82,25 @@ def run_unit(task: UnitTask) -> UnitOutcome:
     worker's cost, paid once, not the unit's.
     """
     what = f"{task.scene} ({', '.join(task.frames[:3])}{'…' if len(task.frames) > 3 else ''})"
-    renderer = shared_renderer(task.backend)  # the process's start, not the unit's
-    if task.size is not None:
-        renderer.open(task.size)  # the context provenance is read in is one the scene uses
-    renderer.provenance  # noqa: B018
+    renderer = _renderer(task)
     try:
+        if task.size is not None:  # the process's start, outside the unit's time limit
+            renderer.open(task.size)  # the context provenance is read in is one the scene uses
+        renderer.provenance  # noqa: B018
         with deadline(task.timeout, what, end_process=task.in_worker):
             outcome = _run(task)
-    except WorkTimedOut as exc:
+    except (WorkTimedOut, RenderFailed) as exc:  # the rest of the run goes on
         outcome = failed_unit(task, _SCENES.get(task.script), str(exc))
     return outcome
+
+
+def _renderer(task: UnitTask) -> PyrenderRenderer | RenderProcess:
+    """The process's renderer, or with ``render_apart`` its render process."""
+    if task.render_apart:
+        from harness.render_process import render_process
+
+        return render_process(task.backend)
+    return shared_renderer(task.backend)
 
 
 def failed_unit(task: UnitTask, scene: Scene | None, message: str) -> UnitOutcome:
@@ -123,7 +138,7 @@ def _run(task: UnitTask) -> UnitOutcome:
         part = needed_part(scene, frozenset(task.named))
     else:
         part = sub_scene(scene, task.frames)
-    renderer = shared_renderer(task.backend)
+    renderer = _renderer(task)
     store = GoldenStore(Path(task.golden))
     if task.command == "check":
         evidence = None

@@ -53,6 +53,29 @@ SCENE = Scene(
 )
 """
 
+KILLING_THE_RENDERER = """
+import os, signal
+from dataclasses import dataclass
+from harness.frames import Pose
+from harness.render_process import render_process
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+@dataclass(frozen=True, kw_only=True)
+class Kill(Pose):
+    def transforms(self):
+        os.kill(render_process("osmesa")._child.process.pid, signal.SIGKILL)
+        return super().transforms()
+
+SCENE = Scene(
+    name="killing",
+    size=(32, 32),
+    frames=[Pose(name="before", rotation=AxisAngle(axis=(0, 0, 1), angle=5)),
+            Kill(name="boom", rotation=AxisAngle(axis=(0, 0, 1), angle=5)),
+            Pose(name="after", rotation=AxisAngle(axis=(0, 0, 1), angle=9))],
+)
+"""
+
 HANGING = """
 import time
 from dataclasses import dataclass
@@ -143,6 +166,22 @@ def test_a_worker_that_dies_makes_only_its_unit_errors(
     assert "worker process died while rendering frames boom" in crashing["boom"]["message"]
     assert crashing["before"]["status"] == crashing["after"]["status"] == "missing"
     assert [f["status"] for f in scenes["tiny"]["frames"]] == ["missing", "missing"]
+
+
+def test_a_render_process_that_dies_makes_only_its_scene_errors(
+    project: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``-j 1`` renders in a child process: its death is the scene's error, and the
+    next scene renders in a new one."""
+    project.write_script("killing", KILLING_THE_RENDERER)
+    project.write_scene("tiny", [0, 30])
+    status, results, _ = check(project, "out")
+    assert status == 1
+    scenes = {s["scene"]: s for s in results["scenes"]}
+    assert "the osmesa render process was killed by SIGKILL" in scenes["killing"]["error"]
+    assert {f["status"] for f in scenes["killing"]["frames"]} == {"error"}
+    assert [f["status"] for f in scenes["tiny"]["frames"]] == ["missing", "missing"]
+    assert "Traceback" not in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("jobs", ["1", "2"])

@@ -210,6 +210,6 @@ def test_a_passing_frame_is_never_segmented(
     def forbidden(*args: object) -> None:
         raise AssertionError("segmented on the passing path")
 
-    monkeypatch.setattr("harness.render.PyrenderRenderer.segment", forbidden)
+    monkeypatch.setattr("harness.render_process.RenderProcess.segment", forbidden)
     assert main(["check", *project.args("--out", str(project.out))]) == 0
     capsys.readouterr()

@@ -1,20 +1,8 @@
-"""harness.parallel: how many workers ``-j`` means (running them: tests/test_dispatch.py)."""
+"""harness.parallel: how a worker starts (running tasks in workers: tests/test_dispatch.py)."""
 
 from __future__ import annotations
 
-import os
-
 import pytest
-
-from harness.parallel import worker_count
-
-
-def test_zero_means_one_worker_per_core() -> None:
-    assert worker_count(0) == (os.cpu_count() or 1)
-
-
-def test_a_number_is_that_many_workers() -> None:
-    assert [worker_count(n) for n in (1, 2, 7)] == [1, 2, 7]
 
 
 def test_a_worker_starts_on_its_backend_with_a_heap_that_keeps_freed_memory(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 import pytest
@@ -13,10 +14,24 @@ from harness import matrices
 from harness.backend import select_backend
 from harness.compare import Tolerance, compare
 from harness.errors import RendererUnavailable
+from harness.frames import Pose
 from harness.golden import GoldenStore
+from harness.image import RenderedImage
 from harness.loader import Suite
-from harness.render import BACKGROUND, CUBE, MARKER, PyrenderRenderer, shared_renderer
+from harness.render import (
+    BACKGROUND,
+    CUBE,
+    MARKER,
+    PyrenderRenderer,
+    RenderRequest,
+    render_frames,
+    shared_renderer,
+)
+from harness.rotations import AxisAngle, Euler
+from harness.scene import Scene
 from harness.stage import FACE_COLORS
+from harness.types import FloatArray
+from tests.fakes import FakeRenderer
 
 PIVOT = (0.2, -0.1, 0.1)
 
@@ -165,3 +180,55 @@ def test_segmentation_labels_exactly_what_the_render_covers(gl: PyrenderRenderer
     cube = before.color[labels == CUBE].astype(int)
     assert np.all(cube.max(axis=-1) - cube.min(axis=-1) > 40)
     assert gl.render(transform, pivot, SIZE).same_pixels(before)  # rendering is unaffected
+
+
+class FarAhead(FakeRenderer):
+    """The fake renderer, handed the renders as one stream, which it draws to the end
+    before it gives back a single image (as far ahead as a renderer can be)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.streams = 0
+
+    def render_each(self, requests: Iterable[RenderRequest]) -> Iterator[RenderedImage]:
+        self.streams += 1
+        drawn = list(requests)
+        return iter([self.render(r.transform, r.pivot, r.size) for r in drawn])
+
+
+def test_a_renderer_that_renders_ahead_is_handed_the_scene_s_renders_in_order(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    scene = Scene(
+        name="one",
+        size=(32, 24),
+        frames=[
+            Pose(name="before", rotation=AxisAngle(axis=(0, 1, 0), angle=20)),
+            Pose(name="zero", rotation=AxisAngle(axis=(0, 0, 0), angle=20)),
+            Pose(name="nan", rotation=Euler(x=float("nan"), y=0, z=0)),
+            Pose(name="after", rotation=AxisAngle(axis=(1, 1, 0), angle=60), pivot=(0.1, 0, 0)),
+        ],
+    )
+    one_at_a_time = list(render_frames(scene, FakeRenderer()))
+    worked_out: list[str] = []
+    transforms = Pose.transforms
+
+    def counted(frame: Pose) -> dict[str, FloatArray]:
+        worked_out.append(frame.name)
+        return transforms(frame)
+
+    monkeypatch.setattr(Pose, "transforms", counted)
+    ahead = FarAhead()
+    streamed = list(render_frames(scene, ahead))
+    assert ahead.streams == 1
+    assert worked_out == ["before", "zero", "nan", "after"]  # once each
+    assert [f.error for f in streamed] == [f.error for f in one_at_a_time]
+    assert [f.error != "" for f in streamed] == [False, True, True, False]
+    for got, expected in zip(streamed, one_at_a_time, strict=True):
+        assert list(got.images) == list(expected.images)
+        for name, image in got.images.items():
+            assert image.same_pixels(expected.images[name]), (got.frame.name, name)
+            assert np.array_equal(got.transforms[name], expected.transforms[name])
+    assert not np.array_equal(
+        streamed[0].images["quaternion"].color, streamed[3].images["quaternion"].color
+    )

@@ -88,7 +88,9 @@ def end_process(status: int) -> NoReturn:
     interpreter's teardown, as mypy's ``hard_exit`` does.
 
     By then every file the command wrote is closed and every worker process
-    joined; what is left is freeing each object of pyrender, trimesh, scipy
+    joined; the render processes (:mod:`harness.render_process`) are ended
+    and waited for here, so that their time counts as this process's.  What
+    is left is freeing each object of pyrender, trimesh, scipy
     and the GL context one by one, and the garbage collector's last passes
     over them: 0.15–0.25 s a process on this project's machine, which nothing
     needs.  Under a profiler or a coverage tracer (``python -m cProfile -m
@@ -98,6 +100,9 @@ def end_process(status: int) -> NoReturn:
     """
     if _watched():
         sys.exit(status)  # a profiler or coverage watches: it writes its data at exit
+    rendering = sys.modules.get("harness.render_process")
+    if rendering is not None:  # its children end with this process, and are waited for
+        rendering.end_render_processes()
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):  # a reader that left, a closed stream
             stream.flush()

@@ -57,6 +57,16 @@ def _shard(text: str) -> Shard:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.jobs import worker_count
+
+    apart = worker_count(args.jobs) == 1
+    if apart:  # the render process starts first, and imports pyrender while this one works
+        from harness.backend import select_backend
+        from harness.render_process import render_process
+
+        select_backend(args.backend)
+        process = render_process(args.backend)
+    from harness.compare import import_metrics
     from harness.dispatch import RunOptions, run_suite
     from harness.evidence import EvidenceFolder
     from harness.github import publish
@@ -64,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
     from harness.report import build_report, read_results
     from harness.results import summary_lines, write_results
 
+    if apart:
+        process.meanwhile(import_metrics)
     suite = load_selected(args.scenes, args.scenes_selected, args.backend, args.timeout)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
@@ -77,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         shard=args.shard,
         hints=replace(invocation(args), out=args.out),
         verify=args.verify,
+        render_apart=apart,
     )
     with progress_for(suite, args.scenes_selected, args.quiet) as progress:
         result = run_suite(

@@ -1,0 +1,444 @@
+"""Rendering in a process of its own, a few renders ahead of the judging.
+
+``check`` in one process (``-j 1``, the default) renders through
+:class:`RenderProcess`: a child process, started as the command starts,
+holds the OpenGL context and its :func:`~harness.render.shared_renderer`,
+while this process loads the scenes and judges.  Handed a scene's renders
+(:meth:`RenderProcess.render_each`), the child renders ahead while this
+process judges the last one, so the judging runs on another core instead
+of between renders.  The pixels are the child's renderer's, byte for byte.
+
+The two talk over a ``SOCK_SEQPACKET`` socket pair: each message is one
+pickled tuple, and the child answers requests in the order they were sent.
+Pixels travel through shared memory, one ring of slots per image size
+that both processes map (:data:`RING_BYTES` of them, from 2 to
+:data:`MOST_SLOTS` slots); a slot is copied out as soon as its answer
+arrives, and only then used again, so an image never changes under its
+reader.  The child is as far ahead as the ring allows, less one slot, kept
+for the renders a failing frame asks for one at a time
+(:meth:`RenderProcess.render`, :meth:`RenderProcess.segment`).  The
+slots carry this process over its own pauses (a scene's first frame, a
+measured comparison), and the time the child takes to start is used by
+:meth:`RenderProcess.meanwhile`.
+
+The child is started by ``exec`` (a ``fork()``\\ ed child of a process with an
+llvmpipe context hangs; this process never makes one).  It ignores Ctrl-C,
+which is this process's to handle, and ends itself, skipping its teardown,
+when the socket closes: when this process ends, however it ends.  When the
+child dies (a driver's segfault), or this process stops waiting for it (a
+``--timeout``, Ctrl-C), the child is ended and the next render starts a
+fresh one; a render that was lost raises :class:`~harness.errors.RenderFailed`.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import mmap
+import os
+import pickle
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+from collections import deque
+from collections.abc import Callable, Generator, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+from harness.errors import RendererUnavailable, RenderFailed
+
+if TYPE_CHECKING:  # numpy and the rest load after the child has started
+    from harness.image import RenderedImage
+    from harness.provenance import Provenance
+    from harness.render import Labels, RenderRequest, Size
+    from harness.types import FloatArray, Vector
+
+RING_BYTES = 32 << 20  # shared memory for one image size's slots
+MOST_SLOTS = 64
+_LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings)
+_WAIT_AT_EXIT = 2.0  # seconds the child gets to end when this process does
+
+
+class _Ring:
+    """``slots`` images of one size in shared memory: colour, then depth, by slot."""
+
+    def __init__(self, size: Size, slots: int, fd: int) -> None:
+        import numpy as np
+
+        width, height = size
+        colour_bytes = slots * height * width * 3
+        self._map = mmap.mmap(fd, colour_bytes + slots * height * width * 4)
+        self.color = np.ndarray((slots, height, width, 3), np.uint8, self._map)
+        self.depth = np.ndarray((slots, height, width), np.float32, self._map, colour_bytes)
+        self.free = list(range(slots))
+
+    @classmethod
+    def create(cls, size: Size) -> tuple[_Ring, int]:
+        """A new ring and the file descriptor that maps it (for the child; close it after)."""
+        width, height = size
+        slots = min(max(RING_BYTES // (width * height * 7), 2), MOST_SLOTS)
+        if hasattr(os, "memfd_create"):
+            fd = os.memfd_create("harness-ring", os.MFD_CLOEXEC)
+        else:  # no memfd (not Linux): an unlinked temporary file serves
+            fd, path = tempfile.mkstemp(prefix="harness-ring-")
+            os.unlink(path)
+        os.ftruncate(fd, slots * height * width * 7)
+        return cls(size, slots, fd), fd
+
+    @property
+    def slots(self) -> int:
+        return int(self.depth.shape[0])
+
+    def labels(self, slot: int) -> Labels:
+        """A slot's colour bytes, seen as one ``(H, W)`` label image."""
+        height, width = self.depth.shape[1:]
+        labels: Labels = self.color[slot].reshape(-1)[: height * width].reshape(height, width)
+        return labels
+
+
+@dataclass
+class _Child:
+    """One child process, its end of the socket, and the requests it has not answered."""
+
+    process: subprocess.Popen[bytes]
+    sock: socket.socket
+    first: int  # the number of the first request it was sent
+    rings: dict[Size, _Ring] = field(default_factory=dict)
+    waiting: deque[tuple[int, str, _Ring | None, int]] = field(default_factory=deque)
+    answered: int = 0  # requests answered so far: any at all shows the child started
+
+
+class RenderProcess:
+    """A :class:`~harness.render.Renderer` whose renders happen in a child process.
+
+    It :class:`~harness.render.RendersAhead`.  Start it early: the child
+    imports pyrender and makes its context while this process does other work.
+    """
+
+    def __init__(self, backend: str) -> None:
+        self._backend = backend
+        self._child: _Child | None = None
+        self._sent = 0  # requests numbered in the order sent, across children
+        self._answers: dict[int, Any] = {}  # answered, not yet taken
+        self._forgotten: set[int] = set()  # sent, no longer wanted
+        self._provenance: Provenance | None = None
+        self._meanwhile: list[Callable[[], object]] = []
+        self._started()
+
+    @property
+    def backend(self) -> str:
+        return self._backend
+
+    @property
+    def provenance(self) -> Provenance:
+        if self._provenance is None:
+            self._provenance = self._take(self._send(("provenance",)))
+        return self._provenance
+
+    def open(self, size: Size) -> None:
+        """Make the child's context of ``size`` (see :meth:`PyrenderRenderer.open`)."""
+        self._take(self._send(("open", size)))
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        image: RenderedImage = self._take(self._request("render", transform, pivot, size))
+        return image
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        labels: Labels = self._take(self._request("segment", transform, pivot, size))
+        return labels
+
+    def meanwhile(self, work: Callable[[], object]) -> None:
+        """Do ``work`` the first time this process would otherwise wait for the child
+        (while it starts, say): work that would later hold the renders up.  It is done
+        ahead of need, so a failure is left to show where the work is needed."""
+        self._meanwhile.append(work)
+
+    def render_each(
+        self, requests: Iterable[RenderRequest]
+    ) -> Generator[RenderedImage, None, None]:
+        """The image of each request, in order, the child as far ahead as its ring allows."""
+        pending: deque[int] = deque()
+        upcoming = iter(requests)
+        held: RenderRequest | None = None
+        try:
+            while True:
+                while True:
+                    if held is None:
+                        held = next(upcoming, None)
+                    if held is None:
+                        break
+                    ring = self._ring(held.size)
+                    if pending and len(ring.free) <= 1:  # the last slot: for one-at-a-time
+                        break
+                    pending.append(self._request("render", held.transform, held.pivot, held.size))
+                    held = None
+                if not pending:
+                    return
+                yield self._take(pending.popleft())
+        finally:  # abandoned early: the answers still coming are dropped
+            for number in pending:
+                self._forget(number)
+
+    def close(self) -> None:
+        """End the child (the next render starts another)."""
+        child, self._child = self._child, None
+        if child is not None:
+            child.sock.close()  # the child ends itself when its socket closes
+            try:
+                child.process.wait(_WAIT_AT_EXIT)
+            except subprocess.TimeoutExpired:
+                _kill(child.process)
+
+    # Requests and answers.
+
+    def _request(self, kind: str, transform: FloatArray, pivot: Vector, size: Size) -> int:
+        ring = self._ring(size)
+        while not ring.free:
+            self._receive()
+        slot = ring.free.pop()
+        message = (kind, size, slot, transform, pivot)
+        return self._send(message, "image" if kind == "render" else "labels", ring, slot)
+
+    def _ring(self, size: Size) -> _Ring:
+        child = self._started()
+        ring = child.rings.get(size)
+        if ring is None:
+            ring, fd = _Ring.create(size)
+            try:
+                self._take(self._send(("ring", size, ring.slots), fds=(fd,)))
+            finally:
+                os.close(fd)
+            child.rings[size] = ring
+        return ring
+
+    def _send(
+        self,
+        message: tuple[Any, ...],
+        answer: str = "value",
+        ring: _Ring | None = None,
+        slot: int = -1,
+        fds: tuple[int, ...] = (),
+    ) -> int:
+        child = self._started()
+        data = pickle.dumps(message, pickle.HIGHEST_PROTOCOL)
+        try:
+            if fds:
+                socket.send_fds(child.sock, [data], list(fds))
+            else:
+                child.sock.send(data)
+        except OSError:  # the child is gone: its death is told by the answer never coming
+            pass
+        number, self._sent = self._sent, self._sent + 1
+        child.waiting.append((number, answer, ring, slot))
+        return number
+
+    def _take(self, number: int) -> Any:
+        """The answer to request ``number``, waiting for it; a failure raises."""
+        while number not in self._answers:
+            if self._child is None or number < self._child.first:  # owed by a child ended
+                raise RenderFailed(f"the {self._backend} render process was stopped")
+            self._receive()
+        kind, value = self._answers.pop(number)
+        if kind == "ok":
+            return value
+        if kind == "unavailable":
+            raise RendererUnavailable(value)
+        raise RenderFailed(f"the {self._backend} render process: {value}")
+
+    def _forget(self, number: int) -> None:
+        child = self._child
+        if self._answers.pop(number, None) is None and child and number >= child.first:
+            self._forgotten.add(number)  # still owed by the child: dropped when it comes
+
+    def _receive(self) -> None:
+        """Take the child's next answer, copying its pixels out of the ring."""
+        child = self._started()
+        while self._meanwhile and not select.select([child.sock], [], [], 0)[0]:
+            with contextlib.suppress(Exception):
+                self._meanwhile.pop(0)()
+        try:
+            data = child.sock.recv(_LIMIT)
+        except OSError:  # reset by a child that died with requests unread
+            data = b""
+        except BaseException:  # a timeout or Ctrl-C while waiting: the child cannot be trusted
+            self._end(child)
+            raise
+        if not data:
+            self._end(child)
+            raise self._death(child)
+        number, answer, ring, slot = child.waiting.popleft()
+        child.answered += 1
+        kind, value = pickle.loads(data)
+        if kind == "ok" and ring is not None:
+            value = _copy_out(ring, slot, answer)
+        if ring is not None:
+            ring.free.append(slot)
+        if number in self._forgotten:
+            self._forgotten.discard(number)
+        else:
+            self._answers[number] = (kind, value)
+
+    def _death(self, child: _Child) -> RendererUnavailable | RenderFailed:
+        status = child.process.poll()
+        how = f"exited with status {status}"
+        if status is not None and status < 0:
+            how = f"was killed by {signal.Signals(-status).name}"
+        if not child.answered:  # it never started
+            return RendererUnavailable(
+                f"the {self._backend} render process {how} before it rendered anything"
+            )
+        return RenderFailed(f"the {self._backend} render process {how}")
+
+    def _started(self) -> _Child:
+        """The child, started anew if there is none, or it died owing nothing."""
+        child = self._child
+        if child is not None and not child.waiting and child.process.poll() is not None:
+            self._end(child)
+            child = None
+        if child is None:
+            child = self._child = _spawn(self._backend, first=self._sent)
+        return child
+
+    def _end(self, child: _Child) -> None:
+        """Kill a child that failed or was given up on; what it owed is lost."""
+        if self._child is child:
+            self._child = None
+        _kill(child.process)
+        child.sock.close()
+        for number, *_ in child.waiting:
+            self._forgotten.discard(number)
+
+
+def _copy_out(ring: _Ring, slot: int, answer: str) -> RenderedImage | Labels:
+    from harness.image import RenderedImage
+
+    if answer == "labels":
+        return ring.labels(slot).copy()
+    color = ring.color[slot].copy()
+    color.flags.writeable = False  # as pyrender's colour is
+    return RenderedImage(color=color, depth=ring.depth[slot].copy())
+
+
+def _spawn(backend: str, first: int) -> _Child:
+    ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    root = str(Path(__file__).resolve().parent.parent)  # this harness, wherever it is
+    path = os.environ.get("PYTHONPATH")
+    env = {**os.environ, "PYTHONPATH": root if not path else os.pathsep.join((root, path))}
+    command = [sys.executable, "-m", "harness.render_process", backend, str(theirs.fileno())]
+    try:
+        process = subprocess.Popen(
+            command,
+            pass_fds=(theirs.fileno(),),
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,  # stdout is the command's; the child's stderr is shared
+            env=env,
+        )
+    except OSError as exc:
+        ours.close()
+        raise RendererUnavailable(f"cannot start the {backend} render process: {exc}") from None
+    finally:
+        theirs.close()
+    return _Child(process=process, sock=ours, first=first)
+
+
+def _kill(process: subprocess.Popen[bytes]) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        process.kill()
+    process.wait()
+
+
+_PROCESSES: dict[str, RenderProcess] = {}
+
+
+def render_process(backend: str) -> RenderProcess:
+    """This process's render process for ``backend``: started on the first call, kept."""
+    process = _PROCESSES.get(backend)
+    if process is None:
+        process = _PROCESSES[backend] = RenderProcess(backend)
+        atexit.register(process.close)
+    return process
+
+
+def end_render_processes() -> None:
+    """End this process's render processes and wait for them, so that their time is
+    counted as this process's by whatever waits for it (``time``, a benchmark)."""
+    for process in _PROCESSES.values():
+        process.close()
+
+
+# The child.
+
+
+def serve(sock: socket.socket, backend: str) -> NoReturn:
+    """Answer requests until the socket closes, then end the process at once."""
+    from harness.heap import keep_freed_memory
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    keep_freed_memory()
+    _warm_up(backend)
+    rings: dict[Size, _Ring] = {}
+    while True:
+        try:
+            data, fds, _, _ = socket.recv_fds(sock, _LIMIT, 1)
+        except OSError:
+            data = b""
+        if not data:
+            os._exit(0)  # this process's parent is gone
+        answer: tuple[str, Any]
+        try:
+            answer = ("ok", _answer(pickle.loads(data), fds, rings, backend))
+        except RendererUnavailable as exc:
+            answer = ("unavailable", str(exc))
+        except Exception as exc:  # the parent reports it, naming the process
+            answer = ("error", f"{type(exc).__name__}: {exc}"[:4000])
+        try:
+            sock.send(pickle.dumps(answer, pickle.HIGHEST_PROTOCOL))
+        except OSError:
+            os._exit(0)  # this process's parent is gone
+
+
+def _warm_up(backend: str) -> None:
+    """Import what rendering needs now, while the parent loads the scenes."""
+    with contextlib.suppress(Exception):  # a failure is told when a render asks for it
+        from harness.render import shared_renderer
+
+        shared_renderer(backend)
+        import pyrender  # noqa: F401
+
+        import harness.stage  # noqa: F401
+
+
+def _answer(
+    message: tuple[Any, ...], fds: list[int], rings: dict[Size, _Ring], backend: str
+) -> Any:
+    from harness.render import shared_renderer
+
+    kind, *rest = message
+    if kind == "ring":
+        size, slots = rest
+        rings[size] = _Ring(size, slots, fds[0])
+        os.close(fds[0])
+        return None
+    renderer = shared_renderer(backend)
+    if kind == "provenance":
+        return renderer.provenance
+    if kind == "open":
+        renderer.open(rest[0])
+        return None
+    size, slot, transform, pivot = rest
+    ring = rings[size]
+    if kind == "segment":
+        ring.labels(slot)[...] = renderer.segment(transform, pivot, size)
+    else:
+        image = renderer.render(transform, pivot, size)
+        ring.color[slot] = image.color
+        ring.depth[slot] = image.depth
+    return None
+
+
+if __name__ == "__main__":
+    serve(socket.socket(fileno=int(sys.argv[2])), sys.argv[1])

@@ -1,0 +1,251 @@
+"""harness.render_process: the renders of a child process, byte for byte, ahead of the judging."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness import matrices
+from harness.errors import RendererUnavailable, RenderFailed
+from harness.image import RenderedImage
+from harness.render import PyrenderRenderer, RenderRequest, RendersAhead, shared_renderer
+from harness.render_process import RenderProcess, render_process
+from harness.timeout import WorkTimedOut, deadline
+from tests.conftest import ROOT
+
+SIZES = [(64, 48), (96, 96)]
+
+
+def requests(count: int, size: tuple[int, int] = (64, 48)) -> list[RenderRequest]:
+    """A cube turning about a pivot, ``count`` steps of 7°."""
+    pivot = (0.2, -0.1, 0.1)
+    return [
+        RenderRequest(
+            matrices.rotation_about(
+                matrices.matrix_from_axis_angle((1, 2, 3), 7.0 * i, degrees=True), pivot
+            ),
+            pivot,
+            size,
+        )
+        for i in range(count)
+    ]
+
+
+def same(image: RenderedImage, expected: RenderedImage) -> bool:
+    return image.color.tobytes() == expected.color.tobytes() and (
+        image.depth.tobytes() == expected.depth.tobytes()
+    )
+
+
+@pytest.fixture(scope="module")
+def gl() -> PyrenderRenderer:
+    return shared_renderer("osmesa")
+
+
+@pytest.fixture
+def process() -> Iterator[RenderProcess]:
+    """A render process of the test's own, ended after it."""
+    started = RenderProcess("osmesa")
+    yield started
+    started.close()
+
+
+def pid(process: RenderProcess) -> int:
+    child = process._child
+    assert child is not None
+    return child.process.pid
+
+
+def test_it_renders_ahead(process: RenderProcess) -> None:
+    assert isinstance(process, RendersAhead)
+
+
+def test_renders_are_this_process_s_renders_byte_for_byte(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    mixed = [
+        r for pair in zip(requests(6, SIZES[0]), requests(6, SIZES[1]), strict=True) for r in pair
+    ]
+    images = list(process.render_each(mixed))
+    assert len(images) == len(mixed)
+    for image, request in zip(images, mixed, strict=True):
+        assert image.size == request.size
+        assert same(image, gl.render(request.transform, request.pivot, request.size))
+    one = mixed[3]
+    assert same(process.render(one.transform, one.pivot, one.size), images[3])
+    labels = process.segment(one.transform, one.pivot, one.size)
+    assert labels.dtype == np.uint8
+    assert np.array_equal(labels, gl.segment(one.transform, one.pivot, one.size))
+
+
+def test_an_image_stays_as_it_was_when_its_slot_is_used_again(process: RenderProcess) -> None:
+    """More renders than the ring has slots: every image is its own copy, read-only."""
+    many = requests(80)
+    images = list(process.render_each(many))
+    first = process.render(many[0].transform, many[0].pivot, many[0].size)
+    assert same(images[0], first)
+    assert not np.array_equal(images[0].color, images[1].color)
+    with pytest.raises(ValueError, match="read-only"):
+        images[0].color[0, 0, 0] = 1
+
+
+def test_the_child_is_handed_the_requests_before_they_are_taken(process: RenderProcess) -> None:
+    drawn: list[int] = []
+
+    def lazily() -> Iterator[RenderRequest]:
+        for number, request in enumerate(requests(10)):
+            drawn.append(number)
+            yield request
+
+    images = process.render_each(lazily())
+    next(images)
+    assert len(drawn) == 10  # the ring of this size holds them all
+    assert len(list(images)) == 9
+
+
+def test_one_at_a_time_renders_between_the_renders_ahead(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """A failing frame's re-render and segmentation, while the scene's renders are pending."""
+    ahead = requests(20)
+    images = process.render_each(ahead)
+    taken = [next(images) for _ in range(5)]
+    again = process.render(ahead[2].transform, ahead[2].pivot, ahead[2].size)
+    assert same(again, taken[2])
+    taken += list(images)
+    for image, request in zip(taken, ahead, strict=True):
+        assert same(image, gl.render(request.transform, request.pivot, request.size))
+
+
+def test_renders_left_behind_when_a_scene_stops_early_are_dropped(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    ahead = requests(12)
+    images = process.render_each(ahead)
+    next(images)
+    images.close()  # the rest were sent; their answers must not be taken for others'
+    for request in ahead[-1:] + ahead[:2]:
+        expected = gl.render(request.transform, request.pivot, request.size)
+        assert same(process.render(request.transform, request.pivot, request.size), expected)
+    again = list(process.render_each(ahead[:3]))
+    assert [
+        same(image, gl.render(r.transform, r.pivot, r.size))
+        for image, r in zip(again, ahead[:3], strict=True)
+    ] == [True, True, True]
+
+
+def test_provenance_is_the_child_s_and_says_the_same(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    assert process.provenance == gl.provenance
+
+
+def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one = requests(1)[0]
+    process.render(one.transform, one.pivot, one.size)
+    dead = pid(process)
+    os.kill(dead, signal.SIGKILL)
+    with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
+        process.render(one.transform, one.pivot, one.size)
+    image = process.render(one.transform, one.pivot, one.size)
+    assert pid(process) != dead
+    assert same(image, gl.render(one.transform, one.pivot, one.size))
+
+
+def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    ahead = requests(10)
+    images = process.render_each(ahead)
+    next(images)
+    os.kill(pid(process), signal.SIGKILL)
+    one = ahead[5]
+    with pytest.raises(RenderFailed, match="killed by SIGKILL"):
+        process.render(one.transform, one.pivot, one.size)
+    assert same(
+        process.render(one.transform, one.pivot, one.size),
+        next(iter([gl.render(one.transform, one.pivot, one.size)])),
+    )
+    with pytest.raises(RenderFailed, match="the osmesa render process was stopped"):
+        next(images)  # its renders were the dead child's
+
+
+def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one = requests(1)[0]
+    process.render(one.transform, one.pivot, one.size)
+    hung = pid(process)
+    os.kill(hung, signal.SIGSTOP)  # as if stuck in the driver
+    started = time.monotonic()
+    with pytest.raises(WorkTimedOut), deadline(0.5, "the hung render"):
+        process.render(one.transform, one.pivot, one.size)
+    assert time.monotonic() - started < 5
+    with pytest.raises(ProcessLookupError):
+        os.kill(hung, 0)  # ended and reaped
+    assert same(
+        process.render(one.transform, one.pivot, one.size),
+        gl.render(one.transform, one.pivot, one.size),
+    )
+
+
+def test_a_backend_that_cannot_start_is_told_in_one_line() -> None:
+    broken = RenderProcess("vulkan")
+    try:
+        with pytest.raises(RendererUnavailable, match="backend 'vulkan' is not supported"):
+            broken.provenance  # noqa: B018
+    finally:
+        broken.close()
+
+
+def test_the_child_ends_itself_when_this_process_ends_however_it_ends() -> None:
+    script = textwrap.dedent(
+        """
+        import os
+        from harness.render_process import render_process
+        process = render_process("osmesa")
+        print(process.provenance.backend, process._child.process.pid, flush=True)
+        os.kill(os.getpid(), 9)
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == -signal.SIGKILL
+    backend, child = done.stdout.split()
+    assert backend == "osmesa"
+    deadline_at = time.monotonic() + 10
+    while alive(int(child)) and time.monotonic() < deadline_at:
+        time.sleep(0.05)
+    assert not alive(int(child))
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for its reaper has ended)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProcess) -> None:
+    done: list[bool] = []
+    process.meanwhile(lambda: done.append(True))
+    process.provenance  # noqa: B018
+    one = requests(1)[0]
+    process.render(one.transform, one.pivot, one.size)
+    assert done == [True]
+
+
+def test_one_render_process_per_backend_and_process() -> None:
+    assert render_process("osmesa") is render_process("osmesa")
