@@ -63,7 +63,10 @@ class RenderedImage:
         return _sha256(self.color), _sha256(self.depth)
 
     def same_pixels(self, other: RenderedImage) -> bool:
-        """Bit-identical colour and depth (compared directly: cheaper than hashing both)."""
+        """Bit-identical colour and depth (compared directly: cheaper than hashing both;
+        at once where the two share their arrays)."""
+        if self.color is other.color and self.depth is other.depth:
+            return True
         return bool(
             np.array_equal(self.color, other.color) and np.array_equal(self.depth, other.depth)
         )

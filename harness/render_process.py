@@ -52,6 +52,8 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from harness.errors import RendererUnavailable, RenderFailed
 
 if TYPE_CHECKING:  # numpy and the rest load after the child has started
+    from numpy.typing import NDArray
+
     from harness.image import RenderedImage
     from harness.provenance import Provenance
     from harness.render import Labels, RenderRequest, Size
@@ -75,6 +77,7 @@ class _Ring:
         self.color = np.ndarray((slots, height, width, 3), np.uint8, self._map)
         self.depth = np.ndarray((slots, height, width), np.float32, self._map, colour_bytes)
         self.free = list(range(slots))
+        self.last: RenderedImage | None = None  # the last image copied out
 
     @classmethod
     def create(cls, size: Size) -> tuple[_Ring, int]:
@@ -314,13 +317,27 @@ class RenderProcess:
 
 
 def _copy_out(ring: _Ring, slot: int, answer: str) -> RenderedImage | Labels:
+    """A slot's pixels, copied; or, when they are the last image's (the representations of
+    one frame agree), that image's arrays, shared: read-only, so no one's can change."""
+
     from harness.image import RenderedImage
 
     if answer == "labels":
         return ring.labels(slot).copy()
-    color = ring.color[slot].copy()
-    color.flags.writeable = False  # as pyrender's colour is
-    return RenderedImage(color=color, depth=ring.depth[slot].copy())
+    color, depth, last = ring.color[slot], ring.depth[slot], ring.last
+    if last is not None and _same(depth, last.depth) and _same(color, last.color):
+        return RenderedImage(color=last.color, depth=last.depth)
+    color, depth = color.copy(), depth.copy()
+    color.flags.writeable = depth.flags.writeable = False
+    ring.last = RenderedImage(color=color, depth=depth)
+    return ring.last
+
+
+def _same(slot: NDArray[Any], kept: NDArray[Any]) -> bool:
+    """Equal arrays, told apart by every 16th row first (frames that differ mostly do)."""
+    import numpy as np
+
+    return bool(np.array_equal(slot[::16], kept[::16]) and np.array_equal(slot, kept))
 
 
 def _spawn(backend: str, first: int) -> _Child:

@@ -37,3 +37,15 @@ def test_hashing_in_background_gives_the_same_hashes_and_pickles_them_done() -> 
         )
     assert "_pending_hashes" not in copy.__dict__
     assert copy.same_pixels(direct)
+
+
+def test_same_pixels_is_bit_for_bit_whether_or_not_the_images_share_arrays() -> None:
+    image = rendered(3)
+    shared = RenderedImage(color=image.color, depth=image.depth)
+    assert shared.same_pixels(image)
+    depth = image.depth.copy()
+    depth[1, 1] = np.nextafter(depth[1, 1], np.float32(np.inf))
+    assert not RenderedImage(color=image.color, depth=depth).same_pixels(image)
+    color = image.color.copy()
+    color[0, 0, 2] ^= 1
+    assert not RenderedImage(color=color, depth=image.depth).same_pixels(image)

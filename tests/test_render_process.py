@@ -98,6 +98,22 @@ def test_an_image_stays_as_it_was_when_its_slot_is_used_again(process: RenderPro
         images[0].color[0, 0, 0] = 1
 
 
+def test_an_image_the_same_as_the_last_shares_its_arrays_which_no_one_can_change(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """The representations of a frame agree: their images are copied out of the ring once."""
+    one, other = requests(2)
+    first, again, moved = process.render_each([one, one, other])
+    assert again.color is first.color
+    assert again.depth is first.depth
+    assert again.same_pixels(first)
+    assert moved.color is not first.color
+    assert not moved.same_pixels(first)
+    assert same(moved, gl.render(other.transform, other.pivot, other.size))
+    for array in (first.color, first.depth, moved.color, moved.depth):
+        assert not array.flags.writeable
+
+
 def test_the_child_is_handed_the_requests_before_they_are_taken(process: RenderProcess) -> None:
     drawn: list[int] = []
 
