@@ -334,10 +334,17 @@ def _copy_out(ring: _Ring, slot: int, answer: str) -> RenderedImage | Labels:
 
 
 def _same(slot: NDArray[Any], kept: NDArray[Any]) -> bool:
-    """Equal arrays, told apart by every 16th row first (frames that differ mostly do)."""
+    """The same bytes (both C-ordered): every 16th row first, where frames that differ
+    mostly do, then all of them as 8-byte words where they divide so (faster than
+    numpy's element-wise test, and exact for floats: −0 is not +0)."""
     import numpy as np
 
-    return bool(np.array_equal(slot[::16], kept[::16]) and np.array_equal(slot, kept))
+    if not np.array_equal(slot[::16], kept[::16]):
+        return False
+    first, second = slot.reshape(-1).view(np.uint8), kept.reshape(-1).view(np.uint8)
+    if first.size % 8 == 0:
+        first, second = first.view(np.uint64), second.view(np.uint64)
+    return bool(np.array_equal(first, second))
 
 
 def _spawn(backend: str, first: int) -> _Child:

@@ -265,3 +265,18 @@ def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProce
 
 def test_one_render_process_per_backend_and_process() -> None:
     assert render_process("osmesa") is render_process("osmesa")
+
+
+def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
+    from harness.render_process import _same
+
+    depth = np.zeros((5, 7), np.float32)
+    assert _same(depth, depth.copy())
+    negative = depth.copy()
+    negative[4, 6] = -0.0  # equal as a number, another golden hash
+    assert not _same(negative, depth)
+    color = np.zeros((5, 7, 3), np.uint8)  # 105 bytes: no 8-byte words
+    changed = color.copy()
+    changed[4, 6, 2] = 1
+    assert _same(color, color.copy())
+    assert not _same(changed, color)
