@@ -14,7 +14,9 @@ Pixels travel through shared memory, one ring of slots per image size
 that both processes map (:data:`RING_BYTES` of them, from 2 to
 :data:`MOST_SLOTS` slots); a slot is copied out as soon as its answer
 arrives, and only then used again, so an image never changes under its
-reader.  The child is as far ahead as the ring allows, less one slot, kept
+reader.  An image whose bytes are the last one's (a frame's representations
+agree) is not copied again: it shares that one's arrays, which are
+read-only.  The child is as far ahead as the ring allows, less one slot, kept
 for the renders a failing frame asks for one at a time
 (:meth:`RenderProcess.render`, :meth:`RenderProcess.segment`).  The
 slots carry this process over its own pauses (a scene's first frame, a
@@ -28,6 +30,8 @@ when the socket closes: when this process ends, however it ends.  When the
 child dies (a driver's segfault), or this process stops waiting for it (a
 ``--timeout``, Ctrl-C), the child is ended and the next render starts a
 fresh one; a render that was lost raises :class:`~harness.errors.RenderFailed`.
+The ``harness`` command waits for its render processes as it ends
+(:func:`end_render_processes`), so their time is counted as its own.
 """
 
 from __future__ import annotations
@@ -62,7 +66,6 @@ if TYPE_CHECKING:  # numpy and the rest load after the child has started
 RING_BYTES = 32 << 20  # shared memory for one image size's slots
 MOST_SLOTS = 64
 _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings)
-_WAIT_AT_EXIT = 2.0  # seconds the child gets to end when this process does
 
 
 class _Ring:
@@ -187,14 +190,10 @@ class RenderProcess:
                 self._forget(number)
 
     def close(self) -> None:
-        """End the child (the next render starts another)."""
+        """End the child now, even while it starts (the next render starts another)."""
         child, self._child = self._child, None
         if child is not None:
-            child.sock.close()  # the child ends itself when its socket closes
-            try:
-                child.process.wait(_WAIT_AT_EXIT)
-            except subprocess.TimeoutExpired:
-                _kill(child.process)
+            self._end(child)
 
     # Requests and answers.
 
@@ -307,7 +306,7 @@ class RenderProcess:
         return child
 
     def _end(self, child: _Child) -> None:
-        """Kill a child that failed or was given up on; what it owed is lost."""
+        """Kill the child (it holds nothing worth an orderly end); what it owed is lost."""
         if self._child is child:
             self._child = None
         _kill(child.process)
