@@ -26,22 +26,34 @@ from __future__ import annotations
 
 import sys
 import types
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["linear_depth", "read_back_directly"]
+__all__ = ["linear_depth", "read_back_directly", "reading_into"]
 
 
 def linear_depth(
-    window: NDArray[np.float32], z_near: float, z_far: float | None
+    window: NDArray[np.float32],
+    z_near: float,
+    z_far: float | None,
+    out: NDArray[np.float32] | None = None,
 ) -> NDArray[np.float32]:
     """pyrender's distances of ``window`` depths (``(H, W) float32``, rows as the buffer
-    holds them, bottom first), as a new C-ordered array with the top row first."""
+    holds them, bottom first), top row first: in ``out`` if given (C-ordered, of the
+    window's shape), else in a new C-ordered array."""
     window = np.flip(window, axis=0)
     drawn = window != 1.0
-    depth = np.zeros(window.shape, dtype=np.float32)
+    if out is None:
+        depth = np.zeros(window.shape, dtype=np.float32)
+    elif out.shape != window.shape or not out.flags.c_contiguous:
+        raise ValueError(f"cannot write {window.shape} distances into {out.shape}")
+    else:
+        depth = out
+        depth[...] = 0.0
     rows = np.flatnonzero(drawn.any(axis=1))
     if rows.size == 0:
         return depth
@@ -62,6 +74,25 @@ def linear_depth(
     np.putmask(part, ~drawn[box], 0.0)
     depth[box] = part
     return depth
+
+
+_INTO = "_harness_read_into"  # on pyrender's Renderer: (colour, depth) to read into
+
+
+@contextmanager
+def reading_into(
+    offscreen: Any, color: NDArray[np.uint8], depth: NDArray[np.float32]
+) -> Iterator[None]:
+    """While in effect, an RGB render of ``offscreen`` (made to :func:`read_back_directly`)
+    reads its colour into ``color`` (``(H, W, 3) uint8``, rows bottom first, as OpenGL
+    holds them) and its distances into ``depth`` (``(H, W) float32``, top row first),
+    both C-ordered, and hands back views of them: no array of its own to copy from."""
+    renderer = offscreen._renderer
+    setattr(renderer, _INTO, (color, depth))
+    try:
+        yield
+    finally:
+        setattr(renderer, _INTO, None)
 
 
 def read_back_directly(offscreen: Any) -> None:
@@ -86,7 +117,7 @@ def _read_depth_buf(self: Any) -> NDArray[np.float32]:
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
     GL.glReadBuffer(GL.GL_FRONT)
     window = _read_pixels(width, height, GL.GL_DEPTH_COMPONENT, 1)
-    depth = linear_depth(window, self._latest_znear, self._latest_zfar)
+    depth = linear_depth(window, self._latest_znear, self._latest_zfar, _into(self, 1))
     if sys.platform == "darwin":
         depth = self._resize_image(depth)
     return depth
@@ -110,13 +141,14 @@ def _read_main_framebuffer(self: Any, scene: Any, flags: Any) -> Any:
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb)
     window = _read_pixels(width, height, GL.GL_DEPTH_COMPONENT, 1)
     camera = scene.main_camera_node.camera
-    depth = linear_depth(window, camera.znear, camera.zfar)
+    depth = linear_depth(window, camera.znear, camera.zfar, _into(self, 1))
     if sys.platform == "darwin":
         depth = self._resize_image(depth)
     if flags & RenderFlags.DEPTH_ONLY:
         return depth
     kind, channels = (GL.GL_RGBA, 4) if flags & RenderFlags.RGBA else (GL.GL_RGB, 3)
-    color = np.flip(_read_pixels(width, height, kind, channels), axis=0)
+    into = _into(self, 0) if channels == 3 else None
+    color = np.flip(_read_pixels(width, height, kind, channels, into), axis=0)
     if sys.platform == "darwin":
         color = self._resize_image(color, True)
     return color, depth
@@ -129,15 +161,24 @@ def _read_color_buf(self: Any) -> NDArray[np.uint8]:
     width, height = self.viewport_width, self.viewport_height
     GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, 0)
     GL.glReadBuffer(GL.GL_FRONT)
-    color = np.flip(_read_pixels(width, height, GL.GL_RGB, 3), axis=0)
+    color = np.flip(_read_pixels(width, height, GL.GL_RGB, 3, _into(self, 0)), axis=0)
     if sys.platform == "darwin":
         color = self._resize_image(color, True)
     return color
 
 
-def _read_pixels(width: int, height: int, kind: int, channels: int) -> NDArray[Any]:
-    """``glReadPixels`` of the whole viewport into a new array, rows bottom first:
-    depth as ``(H, W) float32``, colour as ``(H, W, channels) uint8``.
+def _into(renderer: Any, which: int) -> Any:
+    """The colour (0) or depth (1) array :func:`reading_into` gave, or None."""
+    into = getattr(renderer, _INTO, None)
+    return None if into is None else into[which]
+
+
+def _read_pixels(
+    width: int, height: int, kind: int, channels: int, into: NDArray[Any] | None = None
+) -> NDArray[Any]:
+    """``glReadPixels`` of the whole viewport into a new array (or colour ``into`` a
+    caller's), rows bottom first: depth as ``(H, W) float32``, colour as ``(H, W,
+    channels) uint8``.
 
     PyOpenGL's own call fills an array it has zeroed and, for bytes, copies
     that into a ``bytes`` object, which pyrender then wraps: two passes over
@@ -150,12 +191,16 @@ def _read_pixels(width: int, height: int, kind: int, channels: int) -> NDArray[A
     if kind == GL.GL_DEPTH_COMPONENT:
         pixels: NDArray[Any] = np.empty((height, width), dtype=np.float32)
         kind_of_value = GL.GL_FLOAT
+    elif into is not None:
+        if into.shape != (height, width, channels) or not into.flags.c_contiguous:
+            raise ValueError(f"cannot read {width}×{height} colour into {into.shape}")
+        pixels, kind_of_value = into, GL.GL_UNSIGNED_BYTE
     else:
         pixels = np.empty((height, width, channels), dtype=np.uint8)
         kind_of_value = GL.GL_UNSIGNED_BYTE
     images.setupDefaultTransferMode()
     images.rankPacking(3)  # what SetupPixelRead sets for a (width, height) read
     GL.glReadPixels(0, 0, width, height, kind, kind_of_value, pixels)
-    if kind != GL.GL_DEPTH_COMPONENT:
+    if kind != GL.GL_DEPTH_COMPONENT and into is None:
         pixels.flags.writeable = False  # as pyrender's view of bytes: hashed as it is
     return pixels

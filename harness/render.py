@@ -109,6 +109,23 @@ class PyrenderRenderer:
         # pyrender hands back views flipped to top-down rows; kept as views, not copied.
         return RenderedImage(color=color[..., :3].astype(np.uint8, copy=False), depth=depth)
 
+    def render_into(
+        self,
+        transform: FloatArray,
+        pivot: Vector,
+        size: Size,
+        color: NDArray[np.uint8],
+        depth: NDArray[np.float32],
+    ) -> None:
+        """:meth:`render`, read back straight into ``color`` (rows bottom first, as OpenGL
+        holds them) and ``depth`` (top row first): see :func:`~harness.readback.reading_into`."""
+        from harness.readback import reading_into
+
+        target = self._target(size)
+        target.stage.place(transform, pivot)
+        with reading_into(target.offscreen, color, depth):
+            target.offscreen.render(target.stage.scene)
+
     def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
         """pyrender's segmentation render (``RenderFlags.SEG``): flat colours, no lighting."""
         import pyrender

@@ -12,7 +12,8 @@ The two talk over a ``SOCK_SEQPACKET`` socket pair: each message is one
 pickled tuple, and the child answers requests in the order they were sent.
 Pixels travel through shared memory, one ring of slots per image size
 that both processes map (:data:`RING_BYTES` of them, from 2 to
-:data:`MOST_SLOTS` slots); a slot is copied out as soon as its answer
+:data:`MOST_SLOTS` slots).  The child reads its renders back straight into
+a slot (:func:`~harness.readback.reading_into`); a slot is copied out as soon as its answer
 arrives, and only then used again, so an image never changes under its
 reader.  An image whose bytes are the last one's (a frame's representations
 agree) is not copied again: it shares that one's arrays, which are
@@ -69,7 +70,8 @@ _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the r
 
 
 class _Ring:
-    """``slots`` images of one size in shared memory: colour, then depth, by slot."""
+    """``slots`` images of one size in shared memory: colour (rows bottom first, as
+    OpenGL reads them), then depth (top row first), by slot."""
 
     def __init__(self, size: Size, slots: int, fd: int) -> None:
         import numpy as np
@@ -317,18 +319,23 @@ class RenderProcess:
 
 def _copy_out(ring: _Ring, slot: int, answer: str) -> RenderedImage | Labels:
     """A slot's pixels, copied; or, when they are the last image's (the representations of
-    one frame agree), that image's arrays, shared: read-only, so no one's can change."""
+    one frame agree), that image's arrays, shared: read-only, so no one's can change.
+
+    The slot holds colour rows bottom first, as OpenGL reads them; the image's colour
+    is a view that puts the top row first, as pyrender's is.
+    """
+    import numpy as np
 
     from harness.image import RenderedImage
 
     if answer == "labels":
         return ring.labels(slot).copy()
-    color, depth, last = ring.color[slot], ring.depth[slot], ring.last
-    if last is not None and _same(depth, last.depth) and _same(color, last.color):
+    rows, depth, last = ring.color[slot], ring.depth[slot], ring.last
+    if last is not None and _same(depth, last.depth) and _same(rows, np.flip(last.color, 0)):
         return RenderedImage(color=last.color, depth=last.depth)
-    color, depth = color.copy(), depth.copy()
-    color.flags.writeable = depth.flags.writeable = False
-    ring.last = RenderedImage(color=color, depth=depth)
+    rows, depth = rows.copy(), depth.copy()
+    rows.flags.writeable = depth.flags.writeable = False
+    ring.last = RenderedImage(color=np.flip(rows, 0), depth=depth)
     return ring.last
 
 
@@ -457,9 +464,7 @@ def _answer(
     if kind == "segment":
         ring.labels(slot)[...] = renderer.segment(transform, pivot, size)
     else:
-        image = renderer.render(transform, pivot, size)
-        ring.color[slot] = image.color
-        ring.depth[slot] = image.depth
+        renderer.render_into(transform, pivot, size, ring.color[slot], ring.depth[slot])
     return None
 
 

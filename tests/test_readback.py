@@ -79,6 +79,9 @@ def test_a_render_reads_the_depth_pyrender_reads(gl: PyrenderRenderer) -> None:
             assert fast[1].tobytes() == slow[1].tobytes()
             assert fast[0].tobytes() == slow[0].tobytes()
             assert not fast[0].flags.writeable  # as pyrender's colour: what is hashed stays
+            color, depth = read_into(gl, size, transform, pivot)
+            assert depth.tobytes() == slow[1].tobytes()
+            assert color.tobytes() == slow[0].tobytes()
             coverage.append(float((fast[1] > 0).mean()))
     assert min(coverage) == 0.0
     assert max(coverage) == 1.0
@@ -100,13 +103,15 @@ def test_egl_framebuffers_read_the_depth_pyrender_reads() -> None:
         import os
         os.environ["PYOPENGL_PLATFORM"] = "egl"
         from harness.render import shared_renderer
-        from tests.test_readback import placements, renders, pyrender_s_own_readback
+        from tests.test_readback import placements, pyrender_s_own_readback, read_into, renders
         gl = shared_renderer("egl")
         for transform, pivot in placements():
             fast = renders(gl, (128, 96), transform, pivot)
             slow = pyrender_s_own_readback(gl, (128, 96), transform, pivot)
             assert fast[1].tobytes() == slow[1].tobytes()
             assert fast[0].tobytes() == slow[0].tobytes()
+            color, depth = read_into(gl, (128, 96), transform, pivot)
+            assert (color.tobytes(), depth.tobytes()) == (slow[0].tobytes(), slow[1].tobytes())
         print("same")
         """
     )
@@ -140,6 +145,34 @@ def renders(gl: PyrenderRenderer, size: tuple[int, int], transform: Any, pivot: 
     target = gl._target(size)
     target.stage.place(transform, pivot)
     return target.offscreen.render(target.stage.scene)
+
+
+def read_into(
+    gl: PyrenderRenderer, size: tuple[int, int], transform: Any, pivot: Any
+) -> tuple[np.ndarray, np.ndarray]:
+    """The same frame read straight into arrays of the caller's, filled with garbage
+    first (so every byte must be written): colour top row first, and depth."""
+    width, height = size
+    rows = np.full((height, width, 3), 0xAB, np.uint8)
+    depth = np.full((height, width), np.nan, np.float32)
+    gl.render_into(transform, pivot, size, rows, depth)
+    return np.flip(rows, axis=0), depth
+
+
+def test_reading_into_arrays_of_the_wrong_shape_is_refused(gl: PyrenderRenderer) -> None:
+    transform, pivot = placements()[0]
+    rows = np.zeros((32, 32, 3), np.uint8)
+    with pytest.raises(ValueError, match="cannot read 48×32 colour into"):
+        gl.render_into(transform, pivot, (48, 32), rows, np.zeros((32, 48), np.float32))
+    with pytest.raises(ValueError, match="cannot write"):
+        linear_depth(np.ones((4, 5), np.float32), 1.0, 9.0, out=np.zeros((5, 4), np.float32))
+
+
+def test_linear_depth_into_an_array_is_the_same_bit_for_bit() -> None:
+    for window in windows():
+        out = np.full(window.shape, np.nan, np.float32)
+        assert linear_depth(window, 2.0, 20.0, out=out) is out
+        assert out.tobytes() == linear_depth(window, 2.0, 20.0).tobytes()
 
 
 def pyrender_s_own_readback(
