@@ -13,6 +13,11 @@ edges (the CLI, the pytest plugin, a worker process) call it.  A renderer is nev
 process runs: EGL's ``delete()`` terminates the display that every EGL
 renderer in the process shares.  Work spread over processes must *spawn*
 them: a fork()ed child of a process that has made an llvmpipe context hangs.
+
+:func:`render_frames` hands a renderer that :class:`RendersAhead` a scene's
+renders as one stream, so that it can render the next while the caller
+judges the last: :class:`harness.render_process.RenderProcess` does, from a
+child process, into which :meth:`PyrenderRenderer.render_into` reads back.
 """
 
 from __future__ import annotations

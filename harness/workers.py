@@ -9,7 +9,10 @@ it returns each frame's primary image, and the parent stages and commits
 the scene through :class:`~harness.golden.SceneUpdate`, so goldens have one
 writer and a scene is swapped in whole or not at all.
 
-The same function runs in the parent for ``-j 1``.
+The same function runs in the parent for ``-j 1``; there ``check``'s tasks
+(``render_apart``) render through the parent's render process
+(:mod:`harness.render_process`), and a task whose render process died is
+that task's error, as a unit whose worker died is with ``-j N``.
 """
 
 from __future__ import annotations

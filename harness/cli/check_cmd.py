@@ -59,9 +59,9 @@ def _shard(text: str) -> Shard:
 def run(args: argparse.Namespace) -> int:
     from harness.jobs import worker_count
 
-    apart = worker_count(args.jobs) == 1
-    if apart:  # the render process starts first, and imports pyrender while this one works
-        from harness.backend import select_backend
+    process = None
+    if worker_count(args.jobs) == 1:  # the render process starts first: it imports
+        from harness.backend import select_backend  # pyrender while this one works
         from harness.render_process import render_process
 
         select_backend(args.backend)
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.report import build_report, read_results
     from harness.results import summary_lines, write_results
 
-    if apart:
+    if process is not None:
         process.meanwhile(import_metrics)
     suite = load_selected(args.scenes, args.scenes_selected, args.backend, args.timeout)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         shard=args.shard,
         hints=replace(invocation(args), out=args.out),
         verify=args.verify,
-        render_apart=apart,
+        render_apart=process is not None,
     )
     with progress_for(suite, args.scenes_selected, args.quiet) as progress:
         result = run_suite(
