@@ -40,6 +40,10 @@ def requests(count: int, size: tuple[int, int] = (64, 48)) -> list[RenderRequest
     ]
 
 
+def render(renderer: RenderProcess | PyrenderRenderer, request: RenderRequest) -> RenderedImage:
+    return renderer.render(request.transform, request.pivot, request.size)
+
+
 def same(image: RenderedImage, expected: RenderedImage) -> bool:
     return image.color.tobytes() == expected.color.tobytes() and (
         image.depth.tobytes() == expected.depth.tobytes()
@@ -79,9 +83,9 @@ def test_renders_are_this_process_s_renders_byte_for_byte(
     assert len(images) == len(mixed)
     for image, request in zip(images, mixed, strict=True):
         assert image.size == request.size
-        assert same(image, gl.render(request.transform, request.pivot, request.size))
+        assert same(image, render(gl, request))
     one = mixed[3]
-    assert same(process.render(one.transform, one.pivot, one.size), images[3])
+    assert same(render(process, one), images[3])
     labels = process.segment(one.transform, one.pivot, one.size)
     assert labels.dtype == np.uint8
     assert np.array_equal(labels, gl.segment(one.transform, one.pivot, one.size))
@@ -91,7 +95,7 @@ def test_an_image_stays_as_it_was_when_its_slot_is_used_again(process: RenderPro
     """More renders than the ring has slots: every image is its own copy, read-only."""
     many = requests(80)
     images = list(process.render_each(many))
-    first = process.render(many[0].transform, many[0].pivot, many[0].size)
+    first = render(process, many[0])
     assert same(images[0], first)
     assert not np.array_equal(images[0].color, images[1].color)
     with pytest.raises(ValueError, match="read-only"):
@@ -109,7 +113,7 @@ def test_an_image_the_same_as_the_last_shares_its_arrays_which_no_one_can_change
     assert again.same_pixels(first)
     assert moved.color is not first.color
     assert not moved.same_pixels(first)
-    assert same(moved, gl.render(other.transform, other.pivot, other.size))
+    assert same(moved, render(gl, other))
     for array in (first.color, first.depth, moved.color, moved.depth):
         assert not array.flags.writeable
 
@@ -135,11 +139,11 @@ def test_one_at_a_time_renders_between_the_renders_ahead(
     ahead = requests(20)
     images = process.render_each(ahead)
     taken = [next(images) for _ in range(5)]
-    again = process.render(ahead[2].transform, ahead[2].pivot, ahead[2].size)
+    again = render(process, ahead[2])
     assert same(again, taken[2])
     taken += list(images)
     for image, request in zip(taken, ahead, strict=True):
-        assert same(image, gl.render(request.transform, request.pivot, request.size))
+        assert same(image, render(gl, request))
 
 
 def test_renders_left_behind_when_a_scene_stops_early_are_dropped(
@@ -150,13 +154,9 @@ def test_renders_left_behind_when_a_scene_stops_early_are_dropped(
     next(images)
     images.close()  # the rest were sent; their answers must not be taken for others'
     for request in ahead[-1:] + ahead[:2]:
-        expected = gl.render(request.transform, request.pivot, request.size)
-        assert same(process.render(request.transform, request.pivot, request.size), expected)
-    again = list(process.render_each(ahead[:3]))
-    assert [
-        same(image, gl.render(r.transform, r.pivot, r.size))
-        for image, r in zip(again, ahead[:3], strict=True)
-    ] == [True, True, True]
+        assert same(render(process, request), render(gl, request))
+    for image, request in zip(process.render_each(ahead[:3]), ahead[:3], strict=True):
+        assert same(image, render(gl, request))
 
 
 def test_provenance_is_the_child_s_and_says_the_same(
@@ -169,14 +169,14 @@ def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
     one = requests(1)[0]
-    process.render(one.transform, one.pivot, one.size)
+    render(process, one)
     dead = pid(process)
     os.kill(dead, signal.SIGKILL)
     with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
-        process.render(one.transform, one.pivot, one.size)
-    image = process.render(one.transform, one.pivot, one.size)
+        render(process, one)
+    image = render(process, one)
     assert pid(process) != dead
-    assert same(image, gl.render(one.transform, one.pivot, one.size))
+    assert same(image, render(gl, one))
 
 
 def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
@@ -188,11 +188,8 @@ def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
     os.kill(pid(process), signal.SIGKILL)
     one = ahead[5]
     with pytest.raises(RenderFailed, match="killed by SIGKILL"):
-        process.render(one.transform, one.pivot, one.size)
-    assert same(
-        process.render(one.transform, one.pivot, one.size),
-        next(iter([gl.render(one.transform, one.pivot, one.size)])),
-    )
+        render(process, one)
+    assert same(render(process, one), render(gl, one))
     with pytest.raises(RenderFailed, match="the osmesa render process was stopped"):
         next(images)  # its renders were the dead child's
 
@@ -201,18 +198,18 @@ def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
     one = requests(1)[0]
-    process.render(one.transform, one.pivot, one.size)
+    render(process, one)
     hung = pid(process)
     os.kill(hung, signal.SIGSTOP)  # as if stuck in the driver
     started = time.monotonic()
     with pytest.raises(WorkTimedOut), deadline(0.5, "the hung render"):
-        process.render(one.transform, one.pivot, one.size)
+        render(process, one)
     assert time.monotonic() - started < 5
     with pytest.raises(ProcessLookupError):
         os.kill(hung, 0)  # ended and reaped
     assert same(
-        process.render(one.transform, one.pivot, one.size),
-        gl.render(one.transform, one.pivot, one.size),
+        render(process, one),
+        render(gl, one),
     )
 
 
@@ -259,7 +256,7 @@ def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProce
     process.meanwhile(lambda: done.append(True))
     process.provenance  # noqa: B018
     one = requests(1)[0]
-    process.render(one.transform, one.pivot, one.size)
+    render(process, one)
     assert done == [True]
 
 
