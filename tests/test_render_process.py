@@ -18,7 +18,7 @@ from harness import matrices
 from harness.errors import RendererUnavailable, RenderFailed
 from harness.image import RenderedImage
 from harness.render import PyrenderRenderer, RenderRequest, RendersAhead, shared_renderer
-from harness.render_process import RenderProcess, render_process
+from harness.render_process import RenderProcess, end_render_processes, render_process
 from harness.timeout import WorkTimedOut, deadline
 from tests.conftest import ROOT
 
@@ -277,3 +277,17 @@ def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
     changed[4, 6, 2] = 1
     assert _same(color, color.copy())
     assert not _same(changed, color)
+
+
+def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
+    """What ``harness.cli.end_process`` calls: the child is waited for (its time is the
+    command's), and a later render, in a process that goes on, starts another."""
+    shared = render_process("osmesa")
+    shared.provenance  # noqa: B018
+    child = shared._child
+    assert child is not None
+    end_render_processes()
+    assert child.process.returncode is not None
+    assert shared._child is None
+    one = requests(1)[0]
+    assert render(shared, one).size == one.size
