@@ -229,6 +229,8 @@ class RenderProcess:
     ) -> int:
         child = self._started()
         data = pickle.dumps(message, pickle.HIGHEST_PROTOCOL)
+        number, self._sent = self._sent, self._sent + 1
+        child.waiting.append((number, answer, ring, slot))  # before its answer can come
         try:
             if fds:
                 socket.send_fds(child.sock, [data], list(fds))
@@ -236,8 +238,9 @@ class RenderProcess:
                 child.sock.send(data)
         except OSError:  # the child is gone: its death is told by the answer never coming
             pass
-        number, self._sent = self._sent, self._sent + 1
-        child.waiting.append((number, answer, ring, slot))
+        except BaseException:  # a timeout or Ctrl-C mid-send: sent or not, no one can tell
+            self._end(child)
+            raise
         return number
 
     def _take(self, number: int) -> Any:
@@ -259,8 +262,11 @@ class RenderProcess:
             self._forgotten.add(number)  # still owed by the child: dropped when it comes
 
     def _receive(self) -> None:
-        """Take the child's next answer, copying its pixels out of the ring."""
-        child = self._started()
+        """Take the child's next answer, copying its pixels out of the ring.  Only called
+        while the child owes one."""
+        child = self._child
+        assert child is not None, "no child"
+        assert child.waiting, "no answer is owed"
         while self._meanwhile and not select.select([child.sock], [], [], 0)[0]:
             with contextlib.suppress(Exception):
                 self._meanwhile.pop(0)()
@@ -274,13 +280,17 @@ class RenderProcess:
         if not data:
             self._end(child)
             raise self._death(child)
-        number, answer, ring, slot = child.waiting.popleft()
-        child.answered += 1
-        kind, value = pickle.loads(data)
-        if kind == "ok" and ring is not None:
-            value = _copy_out(ring, slot, answer)
-        if ring is not None:
-            ring.free.append(slot)
+        try:
+            number, answer, ring, slot = child.waiting.popleft()
+            child.answered += 1
+            kind, value = pickle.loads(data)
+            if kind == "ok" and ring is not None:
+                value = _copy_out(ring, slot, answer)
+            if ring is not None:
+                ring.free.append(slot)
+        except BaseException:  # a timeout or Ctrl-C mid-answer: the answer and its slot
+            self._end(child)  # are lost, and the child with them
+            raise
         if number in self._forgotten:
             self._forgotten.discard(number)
         else:

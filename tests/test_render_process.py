@@ -291,3 +291,20 @@ def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
     assert shared._child is None
     one = requests(1)[0]
     assert render(shared, one).size == one.size
+
+
+def test_a_time_limit_that_ends_a_scene_midway_leaves_the_renders_after_it_right(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """Wherever the signal lands (waiting, copying an answer out, or judging), what
+    follows gets its own images."""
+    ahead = requests(40)
+
+    def judge_slowly() -> None:
+        for _ in process.render_each(ahead):
+            time.sleep(0.02)  # judging, slower than the child renders
+
+    with pytest.raises(WorkTimedOut), deadline(0.3, "a slow scene"):
+        judge_slowly()
+    for request in (ahead[0], ahead[-1]):
+        assert same(render(process, request), render(gl, request))
