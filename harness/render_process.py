@@ -25,14 +25,18 @@ measured comparison), and the time the child takes to start is used by
 :meth:`RenderProcess.meanwhile`.
 
 The child is started by ``exec`` (a ``fork()``\\ ed child of a process with an
-llvmpipe context hangs; this process never makes one).  It ignores Ctrl-C,
-which is this process's to handle, and ends itself, skipping its teardown,
-when the socket closes: when this process ends, however it ends.  When the
-child dies (a driver's segfault), or this process stops waiting for it (a
-``--timeout``, Ctrl-C), the child is ended and the next render starts a
-fresh one; a render that was lost raises :class:`~harness.errors.RenderFailed`.
-The ``harness`` command waits for its render processes as it ends
-(:func:`end_render_processes`), so their time is counted as its own.
+llvmpipe context hangs; this process never makes one), with ``python -P``
+(this harness, not one in the current directory), in a process group of its
+own: a terminal's Ctrl-C is this process's to handle, and the child ignores
+SIGINT besides.  It ends itself, skipping its teardown, when the socket
+closes: when this process ends, however it ends.  When the child dies (a
+driver's segfault), or this process stops waiting for it (a ``--timeout``,
+Ctrl-C, landing anywhere in a request or an answer), the child is killed
+and the next render starts a fresh one; a render that was lost raises
+:class:`~harness.errors.RenderFailed`.  A child found dead while it owed
+nothing is replaced before the next request.  The ``harness`` command kills
+and reaps its render processes as it ends (:func:`end_render_processes`), so
+their time is counted as its own.
 """
 
 from __future__ import annotations
@@ -67,6 +71,7 @@ if TYPE_CHECKING:  # numpy and the rest load after the child has started
 RING_BYTES = 32 << 20  # shared memory for one image size's slots
 MOST_SLOTS = 64
 _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings)
+_REAP_WITHIN = 5.0  # seconds a killed child has to be gone
 
 
 class _Ring:
@@ -144,12 +149,12 @@ class RenderProcess:
     @property
     def provenance(self) -> Provenance:
         if self._provenance is None:
-            self._provenance = self._take(self._send(("provenance",)))
+            self._provenance = self._take(self._send(self._started(), ("provenance",)))
         return self._provenance
 
     def open(self, size: Size) -> None:
         """Make the child's context of ``size`` (see :meth:`PyrenderRenderer.open`)."""
-        self._take(self._send(("open", size)))
+        self._take(self._send(self._started(), ("open", size)))
 
     def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
         image: RenderedImage = self._take(self._request("render", transform, pivot, size))
@@ -179,7 +184,7 @@ class RenderProcess:
                         held = next(upcoming, None)
                     if held is None:
                         break
-                    ring = self._ring(held.size)
+                    ring = self._ring(self._started(), held.size)
                     if pending and len(ring.free) <= 1:  # the last slot: for one-at-a-time
                         break
                     pending.append(self._request("render", held.transform, held.pivot, held.size))
@@ -200,20 +205,20 @@ class RenderProcess:
     # Requests and answers.
 
     def _request(self, kind: str, transform: FloatArray, pivot: Vector, size: Size) -> int:
-        ring = self._ring(size)
+        child = self._started()  # once: every message of one request goes to one child
+        ring = self._ring(child, size)
         while not ring.free:
             self._receive()
         slot = ring.free.pop()
         message = (kind, size, slot, transform, pivot)
-        return self._send(message, "image" if kind == "render" else "labels", ring, slot)
+        return self._send(child, message, "image" if kind == "render" else "labels", ring, slot)
 
-    def _ring(self, size: Size) -> _Ring:
-        child = self._started()
+    def _ring(self, child: _Child, size: Size) -> _Ring:
         ring = child.rings.get(size)
         if ring is None:
             ring, fd = _Ring.create(size)
             try:
-                self._take(self._send(("ring", size, ring.slots), fds=(fd,)))
+                self._take(self._send(child, ("ring", size, ring.slots), fds=(fd,)))
             finally:
                 os.close(fd)
             child.rings[size] = ring
@@ -221,13 +226,13 @@ class RenderProcess:
 
     def _send(
         self,
+        child: _Child,
         message: tuple[Any, ...],
         answer: str = "value",
         ring: _Ring | None = None,
         slot: int = -1,
         fds: tuple[int, ...] = (),
     ) -> int:
-        child = self._started()
         data = pickle.dumps(message, pickle.HIGHEST_PROTOCOL)
         number, self._sent = self._sent, self._sent + 1
         child.waiting.append((number, answer, ring, slot))  # before its answer can come
@@ -368,7 +373,9 @@ def _spawn(backend: str, first: int) -> _Child:
     root = str(Path(__file__).resolve().parent.parent)  # this harness, wherever it is
     path = os.environ.get("PYTHONPATH")
     env = {**os.environ, "PYTHONPATH": root if not path else os.pathsep.join((root, path))}
-    command = [sys.executable, "-m", "harness.render_process", backend, str(theirs.fileno())]
+    # -P: the current directory is not put first on the path, so no harness in it is
+    # imported instead of this one
+    command = [sys.executable, "-P", "-m", "harness.render_process", backend, str(theirs.fileno())]
     try:
         process = subprocess.Popen(
             command,
@@ -376,6 +383,7 @@ def _spawn(backend: str, first: int) -> _Child:
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,  # stdout is the command's; the child's stderr is shared
             env=env,
+            process_group=0,  # a terminal's Ctrl-C is this process's alone, even at the start
         )
     except OSError as exc:
         ours.close()
@@ -386,9 +394,11 @@ def _spawn(backend: str, first: int) -> _Child:
 
 
 def _kill(process: subprocess.Popen[bytes]) -> None:
+    """Kill and reap; a child stuck in the kernel (a GPU driver) is left to its reaper."""
     with contextlib.suppress(ProcessLookupError):
         process.kill()
-    process.wait()
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(_REAP_WITHIN)
 
 
 _PROCESSES: dict[str, RenderProcess] = {}

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -17,7 +18,7 @@ import pytest
 from harness import matrices
 from harness.errors import RendererUnavailable, RenderFailed
 from harness.image import RenderedImage
-from harness.render import PyrenderRenderer, RenderRequest, RendersAhead, shared_renderer
+from harness.render import PyrenderRenderer, RenderRequest, shared_renderer
 from harness.render_process import RenderProcess, end_render_processes, render_process
 from harness.timeout import WorkTimedOut, deadline
 from tests.conftest import ROOT
@@ -67,10 +68,6 @@ def pid(process: RenderProcess) -> int:
     child = process._child
     assert child is not None
     return child.process.pid
-
-
-def test_it_renders_ahead(process: RenderProcess) -> None:
-    assert isinstance(process, RendersAhead)
 
 
 def test_renders_are_this_process_s_renders_byte_for_byte(
@@ -171,12 +168,26 @@ def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new
     one = requests(1)[0]
     render(process, one)
     dead = pid(process)
-    os.kill(dead, signal.SIGKILL)
+    os.kill(dead, signal.SIGSTOP)  # it cannot answer the request below before it dies
+    threading.Timer(0.3, os.kill, (dead, signal.SIGKILL)).start()
     with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
         render(process, one)
     image = render(process, one)
     assert pid(process) != dead
     assert same(image, render(gl, one))
+
+
+def test_a_child_found_dead_while_it_owed_nothing_is_replaced_before_the_next_render(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one = requests(1)[0]
+    render(process, one)
+    child = process._child
+    assert child is not None
+    child.process.kill()
+    child.process.wait()
+    assert same(render(process, one), render(gl, one))
+    assert pid(process) != child.process.pid
 
 
 def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
@@ -213,13 +224,58 @@ def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
     )
 
 
-def test_a_backend_that_cannot_start_is_told_in_one_line() -> None:
+def test_a_backend_that_cannot_start_is_told_in_one_line(
+    capfd: pytest.CaptureFixture[str],
+) -> None:
     broken = RenderProcess("vulkan")
     try:
-        with pytest.raises(RendererUnavailable, match="backend 'vulkan' is not supported"):
+        with pytest.raises(RendererUnavailable, match="backend 'vulkan' is not supported") as e:
             broken.provenance  # noqa: B018
     finally:
         broken.close()
+    assert "\n" not in str(e.value)
+    assert "Traceback" not in capfd.readouterr().err  # the child's stderr is this one's
+
+
+def test_a_terminal_s_ctrl_c_as_the_child_starts_is_this_process_s_alone() -> None:
+    """Ctrl-C goes to the terminal's whole process group; the child is not in it, so it
+    cannot die of it (or print a traceback) while still importing."""
+    script = textwrap.dedent(
+        """
+        import os, signal
+        from harness.render_process import render_process
+        signal.signal(signal.SIGINT, lambda *_: None)  # handled here (not ignored, which
+        # a child would inherit): the child starts with the default, fatal one
+        process = render_process("osmesa")
+        os.killpg(os.getpgrp(), signal.SIGINT)  # at once: the child is still starting
+        print(process.provenance.backend, flush=True)
+        """
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True, text=True, cwd=ROOT, timeout=120, start_new_session=True,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "osmesa"
+    assert "Traceback" not in done.stderr
+
+
+def test_the_child_imports_this_harness_not_one_in_the_current_folder(
+    tmp_path: Path, process: RenderProcess
+) -> None:
+    shadow = tmp_path / "harness"
+    shadow.mkdir()
+    (shadow / "__init__.py").write_text("raise SystemExit('a harness in the current folder')\n")
+    here = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        fresh = RenderProcess("osmesa")
+        try:
+            assert fresh.provenance == process.provenance
+        finally:
+            fresh.close()
+    finally:
+        os.chdir(here)
 
 
 def test_the_child_ends_itself_when_this_process_ends_however_it_ends() -> None:
@@ -254,9 +310,9 @@ def alive(pid: int) -> bool:
 def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProcess) -> None:
     done: list[bool] = []
     process.meanwhile(lambda: done.append(True))
+    assert done == []  # not when it is handed over: when this process would wait
     process.provenance  # noqa: B018
-    one = requests(1)[0]
-    render(process, one)
+    render(process, requests(1)[0])
     assert done == [True]
 
 
@@ -272,6 +328,11 @@ def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
     negative = depth.copy()
     negative[4, 6] = -0.0  # equal as a number, another golden hash
     assert not _same(negative, depth)
+    words = np.zeros((4, 8), np.float32)  # 128 bytes: compared as 8-byte words
+    negative_word = words.copy()
+    negative_word[3, 7] = -0.0
+    assert _same(words, words.copy())
+    assert not _same(negative_word, words)
     color = np.zeros((5, 7, 3), np.uint8)  # 105 bytes: no 8-byte words
     changed = color.copy()
     changed[4, 6, 2] = 1
