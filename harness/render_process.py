@@ -70,6 +70,7 @@ if TYPE_CHECKING:  # numpy and the rest load after the child has started
 
 RING_BYTES = 32 << 20  # shared memory for one image size's slots
 MOST_SLOTS = 64
+_PIXEL_BYTES = 3 + 4  # RGB uint8, then depth float32
 _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings)
 _REAP_WITHIN = 5.0  # seconds a killed child has to be gone
 
@@ -83,7 +84,7 @@ class _Ring:
 
         width, height = size
         colour_bytes = slots * height * width * 3
-        self._map = mmap.mmap(fd, colour_bytes + slots * height * width * 4)
+        self._map = mmap.mmap(fd, slots * height * width * _PIXEL_BYTES)
         self.color = np.ndarray((slots, height, width, 3), np.uint8, self._map)
         self.depth = np.ndarray((slots, height, width), np.float32, self._map, colour_bytes)
         self.free = list(range(slots))
@@ -93,13 +94,13 @@ class _Ring:
     def create(cls, size: Size) -> tuple[_Ring, int]:
         """A new ring and the file descriptor that maps it (for the child; close it after)."""
         width, height = size
-        slots = min(max(RING_BYTES // (width * height * 7), 2), MOST_SLOTS)
+        slots = min(max(RING_BYTES // (width * height * _PIXEL_BYTES), 2), MOST_SLOTS)
         if hasattr(os, "memfd_create"):
             fd = os.memfd_create("harness-ring", os.MFD_CLOEXEC)
         else:  # no memfd (not Linux): an unlinked temporary file serves
             fd, path = tempfile.mkstemp(prefix="harness-ring-")
             os.unlink(path)
-        os.ftruncate(fd, slots * height * width * 7)
+        os.ftruncate(fd, slots * height * width * _PIXEL_BYTES)
         return cls(size, slots, fd), fd
 
     @property
@@ -157,11 +158,11 @@ class RenderProcess:
         self._take(self._send(self._started(), ("open", size)))
 
     def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
-        image: RenderedImage = self._take(self._request("render", transform, pivot, size))
+        image: RenderedImage = self._take(self._one("render", transform, pivot, size))
         return image
 
     def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
-        labels: Labels = self._take(self._request("segment", transform, pivot, size))
+        labels: Labels = self._take(self._one("segment", transform, pivot, size))
         return labels
 
     def meanwhile(self, work: Callable[[], object]) -> None:
@@ -184,10 +185,11 @@ class RenderProcess:
                         held = next(upcoming, None)
                     if held is None:
                         break
-                    ring = self._ring(self._started(), held.size)
+                    child = self._started()
+                    ring = self._ring(child, held.size)
                     if pending and len(ring.free) <= 1:  # the last slot: for one-at-a-time
                         break
-                    pending.append(self._request("render", held.transform, held.pivot, held.size))
+                    pending.append(self._request_of(child, ring, "render", held))
                     held = None
                 if not pending:
                     return
@@ -204,13 +206,20 @@ class RenderProcess:
 
     # Requests and answers.
 
-    def _request(self, kind: str, transform: FloatArray, pivot: Vector, size: Size) -> int:
+    def _one(self, kind: str, transform: FloatArray, pivot: Vector, size: Size) -> int:
+        """Ask for one render (or segmentation) now, outside a stream."""
+        from harness.render import RenderRequest
+
         child = self._started()  # once: every message of one request goes to one child
-        ring = self._ring(child, size)
+        request = RenderRequest(transform, pivot, size)
+        return self._request_of(child, self._ring(child, size), kind, request)
+
+    def _request_of(self, child: _Child, ring: _Ring, kind: str, request: RenderRequest) -> int:
+        """Send ``request`` to ``child``, into a slot of its ``ring`` for the size."""
         while not ring.free:
             self._receive()
         slot = ring.free.pop()
-        message = (kind, size, slot, transform, pivot)
+        message = (kind, request.size, slot, request.transform, request.pivot)
         return self._send(child, message, "image" if kind == "render" else "labels", ring, slot)
 
     def _ring(self, child: _Child, size: Size) -> _Ring:
