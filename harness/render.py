@@ -151,6 +151,16 @@ class PyrenderRenderer:
         so that :attr:`provenance` is read in a context the scene renders in)."""
         self._target(size)
 
+    def warm(self, size: Size) -> None:
+        """Render once at ``size`` (:meth:`render_into`) and drop the image: a context's
+        first render compiles its shaders (about 25 ms), and this takes that ahead of
+        need.  Every render sets the whole stage, so the ones after are as they would
+        have been."""
+        width, height = size
+        color = np.empty((height, width, 3), np.uint8)
+        depth = np.empty((height, width), np.float32)
+        self.render_into(np.eye(4), (0.0, 0.0, 0.0), size, color, depth)
+
     @property
     def provenance(self) -> Provenance:
         """Read from a live GL context once: one that exists, else one of the default

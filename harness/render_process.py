@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import functools
 import mmap
 import os
 import pickle
@@ -140,7 +141,9 @@ class RenderProcess:
         self._answers: dict[int, Any] = {}  # answered, not yet taken
         self._forgotten: set[int] = set()  # sent, no longer wanted
         self._provenance: Provenance | None = None
+        self._asked: int | None = None  # the request for provenance, if it is on its way
         self._meanwhile: list[Callable[[], object]] = []
+        self._unreaped: list[subprocess.Popen[bytes]] = []  # killed, not yet waited for
         self._started()
 
     @property
@@ -150,12 +153,21 @@ class RenderProcess:
     @property
     def provenance(self) -> Provenance:
         if self._provenance is None:
-            self._provenance = self._take(self._send(self._started(), ("provenance",)))
+            asked, self._asked = self._asked, None
+            if asked is None or not self._owed(asked):
+                asked = self._send(self._started(), ("provenance",))
+            self._provenance = self._take(asked)
         return self._provenance
 
     def open(self, size: Size) -> None:
-        """Make the child's context of ``size`` (see :meth:`PyrenderRenderer.open`)."""
-        self._take(self._send(self._started(), ("open", size)))
+        """Make the child's context of ``size`` (see :meth:`PyrenderRenderer.open`), and
+        ask for :attr:`provenance` with it: the child reads it, then renders once to
+        compile the context's shaders, while this process gets on."""
+        child = self._started()
+        opened = self._send(child, ("open", size))
+        if self._provenance is None and self._asked is None:
+            self._asked = self._send(child, ("provenance",))
+        self._take(opened)
 
     def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
         image: RenderedImage = self._take(self._one("render", transform, pivot, size))
@@ -198,11 +210,16 @@ class RenderProcess:
             for number in pending:
                 self._forget(number)
 
-    def close(self) -> None:
-        """End the child now, even while it starts (the next render starts another)."""
+    def close(self, *, wait: bool = True) -> None:
+        """End the child now, even while it starts (the next render starts another).
+        With ``wait=False`` the child is killed but not waited for, so its exit (freeing
+        its memory) overlaps this process's next work; a later :meth:`close` reaps it."""
         child, self._child = self._child, None
         if child is not None:
-            self._end(child)
+            self._end(child, wait=wait)
+        if wait:
+            while self._unreaped:
+                _kill(self._unreaped.pop())
 
     # Requests and answers.
 
@@ -260,7 +277,7 @@ class RenderProcess:
     def _take(self, number: int) -> Any:
         """The answer to request ``number``, waiting for it; a failure raises."""
         while number not in self._answers:
-            if self._child is None or number < self._child.first:  # owed by a child ended
+            if not self._owed(number):  # owed by a child ended
                 raise RenderFailed(f"the {self._backend} render process was stopped")
             self._receive()
         kind, value = self._answers.pop(number)
@@ -269,6 +286,11 @@ class RenderProcess:
         if kind == "unavailable":
             raise RendererUnavailable(value)
         raise RenderFailed(f"the {self._backend} render process: {value}")
+
+    def _owed(self, number: int) -> bool:
+        """Request ``number``'s answer is here or will come (its child is the one alive)."""
+        child = self._child
+        return number in self._answers or (child is not None and number >= child.first)
 
     def _forget(self, number: int) -> None:
         child = self._child
@@ -331,11 +353,13 @@ class RenderProcess:
             child = self._child = _spawn(self._backend, first=self._sent)
         return child
 
-    def _end(self, child: _Child) -> None:
+    def _end(self, child: _Child, *, wait: bool = True) -> None:
         """Kill the child (it holds nothing worth an orderly end); what it owed is lost."""
         if self._child is child:
             self._child = None
-        _kill(child.process)
+        _kill(child.process, wait=wait)
+        if not wait:
+            self._unreaped.append(child.process)
         child.sock.close()
         for number, *_ in child.waiting:
             self._forgotten.discard(number)
@@ -402,12 +426,14 @@ def _spawn(backend: str, first: int) -> _Child:
     return _Child(process=process, sock=ours, first=first)
 
 
-def _kill(process: subprocess.Popen[bytes]) -> None:
-    """Kill and reap; a child stuck in the kernel (a GPU driver) is left to its reaper."""
+def _kill(process: subprocess.Popen[bytes], *, wait: bool = True) -> None:
+    """Kill and (with ``wait``) reap; a child stuck in the kernel (a GPU driver) is left
+    to its reaper."""
     with contextlib.suppress(ProcessLookupError):
         process.kill()
-    with contextlib.suppress(subprocess.TimeoutExpired):
-        process.wait(_REAP_WITHIN)
+    if wait:
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            process.wait(_REAP_WITHIN)
 
 
 _PROCESSES: dict[str, RenderProcess] = {}
@@ -440,7 +466,12 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
     keep_freed_memory()
     _warm_up(backend)
     rings: dict[Size, _Ring] = {}
+    idle: deque[Callable[[], object]] = deque()  # work for while no request waits
     while True:
+        if idle and not select.select([sock], [], [], 0)[0]:
+            with contextlib.suppress(Exception):  # a failure is told when a render asks for it
+                idle.popleft()()
+            continue
         try:
             data, fds, _, _ = socket.recv_fds(sock, _LIMIT, 1)
         except OSError:
@@ -449,7 +480,7 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
             os._exit(0)  # this process's parent is gone
         answer: tuple[str, Any]
         try:
-            answer = ("ok", _answer(pickle.loads(data), fds, rings, backend))
+            answer = ("ok", _answer(pickle.loads(data), fds, rings, backend, idle))
         except RendererUnavailable as exc:
             answer = ("unavailable", str(exc))
         except Exception as exc:  # the parent reports it, naming the process
@@ -462,6 +493,7 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
 
 def _warm_up(backend: str) -> None:
     """Import what rendering needs now, while the parent loads the scenes."""
+    _without_viewer()
     with contextlib.suppress(Exception):  # a failure is told when a render asks for it
         from harness.render import shared_renderer
 
@@ -471,9 +503,30 @@ def _warm_up(backend: str) -> None:
         import harness.stage  # noqa: F401
 
 
+def _without_viewer() -> None:
+    """Let ``import pyrender`` skip its on-screen viewer (pyglet: 0.1 s of the child's
+    start, before its first render): this process never opens a window, so a stand-in
+    takes the viewer's module's place."""
+    import types
+
+    class Viewer:
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            raise RuntimeError("pyrender's viewer is not loaded in the render process")
+
+    stand_in = types.ModuleType("pyrender.viewer", "pyrender's viewer: not loaded here")
+    stand_in.Viewer = Viewer  # type: ignore[attr-defined]
+    sys.modules.setdefault("pyrender.viewer", stand_in)
+
+
 def _answer(
-    message: tuple[Any, ...], fds: list[int], rings: dict[Size, _Ring], backend: str
+    message: tuple[Any, ...],
+    fds: list[int],
+    rings: dict[Size, _Ring],
+    backend: str,
+    idle: deque[Callable[[], object]],
 ) -> Any:
+    """Carry out one request; work left for later (a context's first render, which
+    compiles its shaders) goes on ``idle``."""
     from harness.render import shared_renderer
 
     kind, *rest = message
@@ -487,6 +540,7 @@ def _answer(
         return renderer.provenance
     if kind == "open":
         renderer.open(rest[0])
+        idle.append(functools.partial(renderer.warm, rest[0]))
         return None
     size, slot, transform, pivot = rest
     ring = rings[size]

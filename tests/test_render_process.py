@@ -162,6 +162,18 @@ def test_provenance_is_the_child_s_and_says_the_same(
     assert process.provenance == gl.provenance
 
 
+def test_provenance_asked_with_the_context_is_asked_again_of_a_child_that_replaced_it(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """``open`` asks for provenance without waiting for it; the answer is lost with a
+    child ended before it came, and the next child is asked."""
+    process.open((64, 48))
+    asked = pid(process)
+    process.close()
+    assert process.provenance == gl.provenance
+    assert pid(process) != asked
+
+
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
@@ -352,6 +364,64 @@ def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
     assert shared._child is None
     one = requests(1)[0]
     assert render(shared, one).size == one.size
+
+
+def test_a_child_let_go_without_waiting_is_killed_now_and_reaped_by_the_next_close(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one = requests(1)[0]
+    render(process, one)
+    child = process._child
+    assert child is not None
+    process.close(wait=False)
+    assert child.process.returncode is None  # not waited for
+    assert child.sock.fileno() == -1
+    assert same(render(process, one), render(gl, one))  # a new child renders
+    process.close()
+    assert child.process.returncode == -signal.SIGKILL
+
+
+def test_the_child_never_loads_pyrender_s_viewer_and_renders_as_this_process_does(
+    gl: PyrenderRenderer, tmp_path: Path
+) -> None:
+    """The render process's start: pyrender without its viewer (pyglet), a context
+    opened and warmed by a first render that is dropped; the renders after are this
+    process's, byte for byte, and the stand-in viewer says why it cannot be used."""
+    one = requests(1, (80, 56))[0]
+    script = tmp_path / "child.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import sys
+            import numpy as np
+            from harness.render_process import _warm_up
+            from harness.render import shared_renderer
+            _warm_up("osmesa")
+            import pyrender
+            assert "pyglet" not in sys.modules, "pyglet was imported"
+            try:
+                pyrender.Viewer(None)
+            except RuntimeError as exc:
+                print(exc)
+            renderer = shared_renderer("osmesa")
+            renderer.open((80, 56))
+            renderer.warm((80, 56))
+            image = renderer.render(np.array({one.transform.tolist()}), {one.pivot}, (80, 56))
+            sys.stdout.buffer.write(image.color.tobytes() + image.depth.tobytes())
+            """
+        )
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)],
+        capture_output=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        timeout=60,
+        check=True,
+    )
+    line, _, pixels = done.stdout.partition(b"\n")
+    assert line == b"pyrender's viewer is not loaded in the render process"
+    expected = render(gl, one)
+    assert pixels == expected.color.tobytes() + expected.depth.tobytes()
 
 
 def test_a_time_limit_that_ends_a_scene_midway_leaves_the_renders_after_it_right(
