@@ -8,8 +8,10 @@ while this process loads the scenes and judges.  Handed a scene's renders
 process judges the last one, so the judging runs on another core instead
 of between renders.  The pixels are the child's renderer's, byte for byte.
 
-The two talk over a ``SOCK_SEQPACKET`` socket pair: each message is one
-pickled tuple, and the child answers requests in the order they were sent.
+The two talk over a ``SOCK_SEQPACKET`` socket pair: each request is one
+pickled tuple, and the child answers requests in the order they were sent,
+in a pickled list: the answers of up to :data:`ANSWERS_AT_ONCE` requests,
+when more requests wait (each message wakes a parent waiting for it).
 Pixels travel through shared memory, one ring of slots per image size
 that both processes map (:data:`RING_BYTES` of them, from 2 to
 :data:`MOST_SLOTS` slots).  The child reads its renders back straight into
@@ -71,8 +73,12 @@ if TYPE_CHECKING:  # numpy and the rest load after the child has started
 
 RING_BYTES = 32 << 20  # shared memory for one image size's slots
 MOST_SLOTS = 64
+#: At most this many answers go in one message, while more requests wait: each message
+#: wakes a parent waiting for it, which costs the child about 70 µs (4 % of a 256² render).
+ANSWERS_AT_ONCE = 4
 _PIXEL_BYTES = 3 + 4  # RGB uint8, then depth float32
-_LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings)
+_LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings; an
+# error is cut to 2,000 characters, so that a message of them fits too)
 _REAP_WITHIN = 5.0  # seconds a killed child has to be gone
 
 
@@ -298,8 +304,8 @@ class RenderProcess:
             self._forgotten.add(number)  # still owed by the child: dropped when it comes
 
     def _receive(self) -> None:
-        """Take the child's next answer, copying its pixels out of the ring.  Only called
-        while the child owes one."""
+        """Take the child's next message of answers, copying their pixels out of the
+        ring.  Only called while the child owes one."""
         child = self._child
         assert child is not None, "no child"
         assert child.waiting, "no answer is owed"
@@ -317,20 +323,20 @@ class RenderProcess:
             self._end(child)
             raise self._death(child)
         try:
-            number, answer, ring, slot = child.waiting.popleft()
-            child.answered += 1
-            kind, value = pickle.loads(data)
-            if kind == "ok" and ring is not None:
-                value = _copy_out(ring, slot, answer)
-            if ring is not None:
-                ring.free.append(slot)
-        except BaseException:  # a timeout or Ctrl-C mid-answer: the answer and its slot
-            self._end(child)  # are lost, and the child with them
+            for kind, value in pickle.loads(data):  # the answers to the oldest requests
+                number, answer, ring, slot = child.waiting.popleft()
+                child.answered += 1
+                if kind == "ok" and ring is not None:
+                    value = _copy_out(ring, slot, answer)
+                if ring is not None:
+                    ring.free.append(slot)
+                if number in self._forgotten:
+                    self._forgotten.discard(number)
+                else:
+                    self._answers[number] = (kind, value)
+        except BaseException:  # a timeout or Ctrl-C mid-answer: the answers and their
+            self._end(child)  # slots are lost, and the child with them
             raise
-        if number in self._forgotten:
-            self._forgotten.discard(number)
-        else:
-            self._answers[number] = (kind, value)
 
     def _death(self, child: _Child) -> RendererUnavailable | RenderFailed:
         status = child.process.poll()
@@ -467,8 +473,9 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
     _warm_up(backend)
     rings: dict[Size, _Ring] = {}
     idle: deque[Callable[[], object]] = deque()  # work for while no request waits
+    answers: list[tuple[str, Any]] = []  # answered, not yet sent
     while True:
-        if idle and not select.select([sock], [], [], 0)[0]:
+        if idle and not _request_waits(sock):
             with contextlib.suppress(Exception):  # a failure is told when a render asks for it
                 idle.popleft()()
             continue
@@ -484,11 +491,19 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
         except RendererUnavailable as exc:
             answer = ("unavailable", str(exc))
         except Exception as exc:  # the parent reports it, naming the process
-            answer = ("error", f"{type(exc).__name__}: {exc}"[:4000])
+            answer = ("error", f"{type(exc).__name__}: {exc}"[:2000])
+        answers.append(answer)
+        if len(answers) < ANSWERS_AT_ONCE and _request_waits(sock):
+            continue  # answered together with the requests that wait
         try:
-            sock.send(pickle.dumps(answer, pickle.HIGHEST_PROTOCOL))
+            sock.send(pickle.dumps(answers, pickle.HIGHEST_PROTOCOL))
         except OSError:
             os._exit(0)  # this process's parent is gone
+        answers = []
+
+
+def _request_waits(sock: socket.socket) -> bool:
+    return bool(select.select([sock], [], [], 0)[0])
 
 
 def _warm_up(backend: str) -> None:

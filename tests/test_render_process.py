@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -19,7 +20,13 @@ from harness import matrices
 from harness.errors import RendererUnavailable, RenderFailed
 from harness.image import RenderedImage
 from harness.render import PyrenderRenderer, RenderRequest, shared_renderer
-from harness.render_process import RenderProcess, end_render_processes, render_process
+from harness.render_process import (
+    ANSWERS_AT_ONCE,
+    RenderProcess,
+    _spawn,
+    end_render_processes,
+    render_process,
+)
 from harness.timeout import WorkTimedOut, deadline
 from tests.conftest import ROOT
 
@@ -165,13 +172,33 @@ def test_provenance_is_the_child_s_and_says_the_same(
 def test_provenance_asked_with_the_context_is_asked_again_of_a_child_that_replaced_it(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    """``open`` asks for provenance without waiting for it; the answer is lost with a
-    child ended before it came, and the next child is asked."""
-    process.open((64, 48))
-    asked = pid(process)
-    process.close()
+    """``open`` asks for provenance without waiting for its answer; a child ended before
+    it answered takes the question with it, and the next child is asked."""
+    stopped = pid(process)
+    os.kill(stopped, signal.SIGSTOP)  # it answers neither the context nor the provenance
+    with pytest.raises(WorkTimedOut), deadline(0.5, "opening"):
+        process.open((64, 48))
+    assert process._child is None  # the wait was stopped: the child was ended
     assert process.provenance == gl.provenance
-    assert pid(process) != asked
+    assert pid(process) != stopped
+
+
+def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_once(
+    gl: PyrenderRenderer,
+) -> None:
+    """Six requests sent before the child reads any (it is still importing pyrender):
+    their answers come in order, four in the first message and two in the next."""
+    child = _spawn("osmesa", first=0)
+    try:
+        for _ in range(6):
+            child.sock.send(pickle.dumps(("provenance",)))
+        messages = [pickle.loads(child.sock.recv(1 << 16)) for _ in range(2)]
+    finally:
+        child.process.kill()
+        child.process.wait()
+        child.sock.close()
+    assert [len(m) for m in messages] == [ANSWERS_AT_ONCE, 6 - ANSWERS_AT_ONCE]
+    assert all(answer == ("ok", gl.provenance) for m in messages for answer in m)
 
 
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
@@ -205,16 +232,23 @@ def test_a_child_found_dead_while_it_owed_nothing_is_replaced_before_the_next_re
 def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    ahead = requests(10)
+    """What the dead child answered before it died is served, each image its own
+    request's; what it had not answered fails, and is never taken from the next child."""
+    *ahead, one = requests(11)
     images = process.render_each(ahead)
-    next(images)
+    served = [next(images)]
     os.kill(pid(process), signal.SIGKILL)
-    one = ahead[5]
     with pytest.raises(RenderFailed, match="killed by SIGKILL"):
         render(process, one)
-    assert same(render(process, one), render(gl, one))
-    with pytest.raises(RenderFailed, match="the osmesa render process was stopped"):
-        next(images)  # its renders were the dead child's
+    assert same(render(process, one), render(gl, one))  # the next child's
+    failure = ""
+    try:
+        served.extend(images)
+    except RenderFailed as exc:
+        failure = str(exc)
+    assert failure == "the osmesa render process was stopped" or len(served) == len(ahead)
+    for image, request in zip(served, ahead, strict=False):
+        assert same(image, render(gl, request))
 
 
 def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
