@@ -11,7 +11,9 @@ of between renders.  The pixels are the child's renderer's, byte for byte.
 The two talk over a ``SOCK_SEQPACKET`` socket pair: each request is one
 pickled tuple, and the child answers requests in the order they were sent,
 in a pickled list: the answers of up to :data:`ANSWERS_AT_ONCE` requests,
-when more requests wait (each message wakes a parent waiting for it).
+when more requests wait and the ring has slots to spare (each message wakes
+a parent waiting for it; an answer held keeps its slot from the renders
+ahead).
 Pixels travel through shared memory, one ring of slots per image size
 that both processes map (:data:`RING_BYTES` of them, from 2 to
 :data:`MOST_SLOTS` slots).  The child reads its renders back straight into
@@ -76,6 +78,7 @@ MOST_SLOTS = 64
 #: At most this many answers go in one message, while more requests wait: each message
 #: wakes a parent waiting for it, which costs the child about 70 µs (4 % of a 256² render).
 ANSWERS_AT_ONCE = 4
+SLOTS_PER_ANSWER_HELD = 16  # a ring's slots for each answer that waits for others
 _PIXEL_BYTES = 3 + 4  # RGB uint8, then depth float32
 _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings; an
 # error is cut to 2,000 characters, so that a message of them fits too)
@@ -285,7 +288,11 @@ class RenderProcess:
         while number not in self._answers:
             if not self._owed(number):  # owed by a child ended
                 raise RenderFailed(f"the {self._backend} render process was stopped")
-            self._receive()
+            try:
+                self._receive()
+            except BaseException:  # its answer may have come with the message that failed:
+                self._answers.pop(number, None)  # no one will take it now
+                raise
         kind, value = self._answers.pop(number)
         if kind == "ok":
             return value
@@ -474,6 +481,7 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
     rings: dict[Size, _Ring] = {}
     idle: deque[Callable[[], object]] = deque()  # work for while no request waits
     answers: list[tuple[str, Any]] = []  # answered, not yet sent
+    held = ANSWERS_AT_ONCE  # how many of them may wait for more
     while True:
         if idle and not _request_waits(sock):
             with contextlib.suppress(Exception):  # a failure is told when a render asks for it
@@ -487,23 +495,36 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
             os._exit(0)  # this process's parent is gone
         answer: tuple[str, Any]
         try:
-            answer = ("ok", _answer(pickle.loads(data), fds, rings, backend, idle))
+            message = pickle.loads(data)
+            held = min(held, _answers_held(message, rings))
+            answer = ("ok", _answer(message, fds, rings, backend, idle))
         except RendererUnavailable as exc:
             answer = ("unavailable", str(exc))
         except Exception as exc:  # the parent reports it, naming the process
             answer = ("error", f"{type(exc).__name__}: {exc}"[:2000])
         answers.append(answer)
-        if len(answers) < ANSWERS_AT_ONCE and _request_waits(sock):
+        if len(answers) < held and _request_waits(sock):
             continue  # answered together with the requests that wait
         try:
             sock.send(pickle.dumps(answers, pickle.HIGHEST_PROTOCOL))
         except OSError:
             os._exit(0)  # this process's parent is gone
-        answers = []
+        answers, held = [], ANSWERS_AT_ONCE
 
 
 def _request_waits(sock: socket.socket) -> bool:
     return bool(select.select([sock], [], [], 0)[0])
+
+
+def _answers_held(message: tuple[Any, ...], rings: dict[Size, _Ring]) -> int:
+    """How many answers may wait to be sent together with this request's.  An answer
+    held keeps its slot from the renders ahead, so a small ring holds none: one held
+    for every :data:`SLOTS_PER_ANSWER_HELD` slots (four at 256², none at 512²)."""
+    kind, *rest = message
+    ring = rings.get(rest[0]) if kind in ("render", "segment") else None
+    if ring is None:
+        return ANSWERS_AT_ONCE
+    return max(min(ring.slots // SLOTS_PER_ANSWER_HELD, ANSWERS_AT_ONCE), 1)
 
 
 def _warm_up(backend: str) -> None:

@@ -23,6 +23,8 @@ from harness.render import PyrenderRenderer, RenderRequest, shared_renderer
 from harness.render_process import (
     ANSWERS_AT_ONCE,
     RenderProcess,
+    _answers_held,
+    _Ring,
     _spawn,
     end_render_processes,
     render_process,
@@ -199,6 +201,20 @@ def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_
         child.sock.close()
     assert [len(m) for m in messages] == [ANSWERS_AT_ONCE, 6 - ANSWERS_AT_ONCE]
     assert all(answer == ("ok", gl.provenance) for m in messages for answer in m)
+
+
+def test_renders_answers_wait_for_others_only_where_the_ring_has_slots_to_spare() -> None:
+    """An answer held back keeps its slot: 64 slots (256²) hold up to four, 18 (512²)
+    and 4 (1024²) none, so a small ring's renders ahead are never held up."""
+    rings = {}
+    for size in ((256, 256), (512, 512), (1024, 1024)):
+        rings[size], fd = _Ring.create(size)
+        os.close(fd)
+    assert [rings[size].slots for size in rings] == [64, 18, 4]  # 32 MiB of 7-byte pixels
+    held = {size: _answers_held(("render", size, 0, None, None), rings) for size in rings}
+    assert held == {(256, 256): ANSWERS_AT_ONCE, (512, 512): 1, (1024, 1024): 1}
+    assert _answers_held(("segment", (1024, 1024), 0, None, None), rings) == 1
+    assert _answers_held(("provenance",), rings) == ANSWERS_AT_ONCE
 
 
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
