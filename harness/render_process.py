@@ -371,7 +371,8 @@ class RenderProcess:
         if self._child is child:
             self._child = None
         _kill(child.process, wait=wait)
-        if not wait:
+        if not wait:  # reaped by a later close, or here, once gone, by a later _end
+            self._unreaped = [p for p in self._unreaped if p.poll() is None]
             self._unreaped.append(child.process)
         child.sock.close()
         for number, *_ in child.waiting:

@@ -24,6 +24,7 @@ from harness.render_process import (
     ANSWERS_AT_ONCE,
     RenderProcess,
     _answers_held,
+    _Child,
     _Ring,
     _spawn,
     end_render_processes,
@@ -71,6 +72,15 @@ def process() -> Iterator[RenderProcess]:
     started = RenderProcess("osmesa")
     yield started
     started.close()
+
+
+def rendered_once(process: RenderProcess) -> tuple[RenderRequest, _Child]:
+    """A render done, and the child that did it."""
+    one = requests(1)[0]
+    render(process, one)
+    child = process._child
+    assert child is not None
+    return one, child
 
 
 def pid(process: RenderProcess) -> int:
@@ -235,10 +245,7 @@ def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new
 def test_a_child_found_dead_while_it_owed_nothing_is_replaced_before_the_next_render(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one = requests(1)[0]
-    render(process, one)
-    child = process._child
-    assert child is not None
+    one, child = rendered_once(process)
     child.process.kill()
     child.process.wait()
     assert same(render(process, one), render(gl, one))
@@ -404,31 +411,47 @@ def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
 
 def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
     """What ``harness.cli.end_process`` calls: the child is waited for (its time is the
-    command's), and a later render, in a process that goes on, starts another."""
+    command's), and so is one let go as a run ended; a later render, in a process that
+    goes on, starts another."""
     shared = render_process("osmesa")
-    shared.provenance  # noqa: B018
-    child = shared._child
-    assert child is not None
+    one, let_go = rendered_once(shared)
+    shared.close(wait=False)  # as check does when its run is done
+    _, child = rendered_once(shared)
     end_render_processes()
+    assert let_go.process.returncode is not None
     assert child.process.returncode is not None
     assert shared._child is None
-    one = requests(1)[0]
     assert render(shared, one).size == one.size
 
 
 def test_a_child_let_go_without_waiting_is_killed_now_and_reaped_by_the_next_close(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one = requests(1)[0]
-    render(process, one)
-    child = process._child
-    assert child is not None
+    one, child = rendered_once(process)
     process.close(wait=False)
     assert child.process.returncode is None  # not waited for
     assert child.sock.fileno() == -1
     assert same(render(process, one), render(gl, one))  # a new child renders
     process.close()
     assert child.process.returncode == -signal.SIGKILL
+
+
+def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
+    process: RenderProcess,
+) -> None:
+    """A process that lets children go run after run (``main(argv)`` called again and
+    again) holds no more than the last ones unreaped."""
+    gone = []
+    for _ in range(3):
+        _, child = rendered_once(process)
+        process.close(wait=False)
+        while Path(f"/proc/{child.process.pid}/stat").read_text().split()[2] != "Z":
+            time.sleep(0.01)  # killed, not yet reaped
+        gone.append(child.process)
+    assert process._unreaped == gone[-1:]
+    for earlier in gone[:-1]:
+        with pytest.raises(ChildProcessError):
+            os.waitpid(earlier.pid, os.WNOHANG)  # reaped already
 
 
 def test_the_child_never_loads_pyrender_s_viewer_and_renders_as_this_process_does(
