@@ -101,6 +101,7 @@ class PyrenderRenderer:
         select_backend(backend)
         self._backend = backend
         self._targets: dict[Size, _Target] = {}
+        self._warmed: set[Size] = set()
         self._provenance: Provenance | None = None
 
     @property
@@ -154,8 +155,11 @@ class PyrenderRenderer:
     def warm(self, size: Size) -> None:
         """Render once at ``size`` (:meth:`render_into`) and drop the image: a context's
         first render compiles its shaders (about 25 ms), and this takes that ahead of
-        need.  Every render sets the whole stage, so the ones after are as they would
-        have been."""
+        need; once a size, later calls do nothing.  Every render sets the whole stage,
+        so the ones after are as they would have been."""
+        if size in self._warmed:
+            return
+        self._warmed.add(size)
         width, height = size
         color = np.empty((height, width, 3), np.uint8)
         depth = np.empty((height, width), np.float32)

@@ -174,7 +174,7 @@ class RenderProcess:
         compile the context's shaders, while this process gets on."""
         child = self._started()
         opened = self._send(child, ("open", size))
-        if self._provenance is None and self._asked is None:
+        if self._provenance is None and (self._asked is None or not self._owed(self._asked)):
             self._asked = self._send(child, ("provenance",))
         self._take(opened)
 
@@ -285,15 +285,15 @@ class RenderProcess:
 
     def _take(self, number: int) -> Any:
         """The answer to request ``number``, waiting for it; a failure raises."""
-        while number not in self._answers:
-            if not self._owed(number):  # owed by a child ended
-                raise RenderFailed(f"the {self._backend} render process was stopped")
-            try:
+        try:
+            while number not in self._answers:
+                if not self._owed(number):  # owed by a child ended
+                    raise RenderFailed(f"the {self._backend} render process was stopped")
                 self._receive()
-            except BaseException:  # its answer may have come with the message that failed:
-                self._answers.pop(number, None)  # no one will take it now
-                raise
-        kind, value = self._answers.pop(number)
+            kind, value = self._answers.pop(number)
+        except BaseException:  # a timeout or Ctrl-C: its answer may have come (with a
+            self._answers.pop(number, None)  # message whose reading failed), and no one
+            raise  # will take it now
         if kind == "ok":
             return value
         if kind == "unavailable":
@@ -316,7 +316,7 @@ class RenderProcess:
         child = self._child
         assert child is not None, "no child"
         assert child.waiting, "no answer is owed"
-        while self._meanwhile and not select.select([child.sock], [], [], 0)[0]:
+        while self._meanwhile and not _readable(child.sock):
             with contextlib.suppress(Exception):
                 self._meanwhile.pop(0)()
         try:
@@ -454,11 +454,14 @@ _PROCESSES: dict[str, RenderProcess] = {}
 
 
 def render_process(backend: str) -> RenderProcess:
-    """This process's render process for ``backend``: started on the first call, kept."""
+    """This process's render process for ``backend``: started on the first call, kept,
+    and its child started again now if it was let go (a ``check`` run again in this
+    process starts its child as early as the first did)."""
     process = _PROCESSES.get(backend)
     if process is None:
         process = _PROCESSES[backend] = RenderProcess(backend)
         atexit.register(process.close)
+    process._started()
     return process
 
 
@@ -484,7 +487,7 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
     answers: list[tuple[str, Any]] = []  # answered, not yet sent
     held = ANSWERS_AT_ONCE  # how many of them may wait for more
     while True:
-        if idle and not _request_waits(sock):
+        if idle and not _readable(sock):
             with contextlib.suppress(Exception):  # a failure is told when a render asks for it
                 idle.popleft()()
             continue
@@ -500,11 +503,11 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
             held = min(held, _answers_held(message, rings))
             answer = ("ok", _answer(message, fds, rings, backend, idle))
         except RendererUnavailable as exc:
-            answer = ("unavailable", str(exc))
+            answer = ("unavailable", str(exc)[:2000])
         except Exception as exc:  # the parent reports it, naming the process
             answer = ("error", f"{type(exc).__name__}: {exc}"[:2000])
         answers.append(answer)
-        if len(answers) < held and _request_waits(sock):
+        if len(answers) < held and _readable(sock):
             continue  # answered together with the requests that wait
         try:
             sock.send(pickle.dumps(answers, pickle.HIGHEST_PROTOCOL))
@@ -513,8 +516,12 @@ def serve(sock: socket.socket, backend: str) -> NoReturn:
         answers, held = [], ANSWERS_AT_ONCE
 
 
-def _request_waits(sock: socket.socket) -> bool:
-    return bool(select.select([sock], [], [], 0)[0])
+def _readable(sock: socket.socket) -> bool:
+    """Something to read (or the other end closed), now: ``poll``, which, unlike
+    ``select``, takes any file descriptor number (a process may hold thousands)."""
+    poller = select.poll()
+    poller.register(sock, select.POLLIN)
+    return bool(poller.poll(0))
 
 
 def _answers_held(message: tuple[Any, ...], rings: dict[Size, _Ring]) -> int:

@@ -134,6 +134,26 @@ def test_update_then_check_round_trip(capsys: pytest.CaptureFixture[str], projec
     assert status == 0, out
 
 
+def test_check_keeps_its_render_process_for_the_next_command_unless_it_ends_the_process(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """In-process (tests, embedding callers), the next ``check`` reuses a warm child; the
+    ``harness`` command lets it go as soon as its last render is done."""
+    from harness.render_process import render_process
+
+    project.write_scene("tiny")
+    assert run(capsys, "update", *project.args())[0] == 0
+    shared = render_process("osmesa")
+    assert run(capsys, "check", *project.args("--out", str(project.out)))[0] == 0
+    kept = shared._child
+    assert kept is not None
+    assert kept.process.poll() is None
+    assert main(["check", *project.args("--out", str(project.out))], whole_process=True) == 0
+    assert shared._child is None  # let go: killed, and reaped when the command's process ends
+    assert kept.process in shared._unreaped
+    capsys.readouterr()
+
+
 def test_update_rewrites_only_what_changed_and_removes_what_is_gone(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:

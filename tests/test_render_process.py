@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import os
 import pickle
+import resource
 import signal
+import socket
 import subprocess
 import sys
 import textwrap
@@ -12,18 +14,19 @@ import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from harness import matrices
+from harness import render_process as render_process_module
 from harness.errors import RendererUnavailable, RenderFailed
 from harness.image import RenderedImage
 from harness.render import PyrenderRenderer, RenderRequest, shared_renderer
 from harness.render_process import (
     ANSWERS_AT_ONCE,
     RenderProcess,
-    _answers_held,
     _Child,
     _Ring,
     _spawn,
@@ -195,12 +198,34 @@ def test_provenance_asked_with_the_context_is_asked_again_of_a_child_that_replac
     assert pid(process) != stopped
 
 
+def answered_together(size: tuple[int, int], messages: list[tuple[Any, ...]]) -> list[int]:
+    """How many answers each message of a fresh child holds, for a ring of ``size`` and
+    then ``messages``, all sent before it reads any (it is still importing pyrender)."""
+    child = _spawn("osmesa", first=0)
+    child.sock.settimeout(60)
+    try:
+        ring, fd = _Ring.create(size)
+        socket.send_fds(child.sock, [pickle.dumps(("ring", size, ring.slots))], [fd])
+        os.close(fd)
+        for message in messages:
+            child.sock.send(pickle.dumps(message))
+        counts: list[int] = []
+        while sum(counts) < 1 + len(messages):
+            answers = pickle.loads(child.sock.recv(1 << 16))
+            assert all(kind == "ok" for kind, _ in answers), answers
+            counts.append(len(answers))
+    finally:
+        child.process.kill()
+        child.process.wait()
+        child.sock.close()
+    return counts
+
+
 def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_once(
     gl: PyrenderRenderer,
 ) -> None:
-    """Six requests sent before the child reads any (it is still importing pyrender):
-    their answers come in order, four in the first message and two in the next."""
     child = _spawn("osmesa", first=0)
+    child.sock.settimeout(60)
     try:
         for _ in range(6):
             child.sock.send(pickle.dumps(("provenance",)))
@@ -213,18 +238,53 @@ def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_
     assert all(answer == ("ok", gl.provenance) for m in messages for answer in m)
 
 
-def test_renders_answers_wait_for_others_only_where_the_ring_has_slots_to_spare() -> None:
-    """An answer held back keeps its slot: 64 slots (256²) hold up to four, 18 (512²)
-    and 4 (1024²) none, so a small ring's renders ahead are never held up."""
-    rings = {}
-    for size in ((256, 256), (512, 512), (1024, 1024)):
-        rings[size], fd = _Ring.create(size)
-        os.close(fd)
-    assert [rings[size].slots for size in rings] == [64, 18, 4]  # 32 MiB of 7-byte pixels
-    held = {size: _answers_held(("render", size, 0, None, None), rings) for size in rings}
-    assert held == {(256, 256): ANSWERS_AT_ONCE, (512, 512): 1, (1024, 1024): 1}
-    assert _answers_held(("segment", (1024, 1024), 0, None, None), rings) == 1
-    assert _answers_held(("provenance",), rings) == ANSWERS_AT_ONCE
+@pytest.mark.parametrize(
+    ("size", "slots", "counts"),
+    [
+        ((256, 256), 64, [1 + 3]),  # the ring's answer and three renders' together
+        ((512, 512), 18, [1 + 1, 1, 1]),  # a render's answer never waits: 18 slots
+        ((1024, 1024), 4, [1 + 1, 1, 1]),
+    ],
+)
+def test_a_render_s_answer_waits_for_others_only_where_the_ring_has_slots_to_spare(
+    size: tuple[int, int], slots: int, counts: list[int]
+) -> None:
+    """An answer held back keeps its slot from the renders ahead: 64 slots (256²) hold
+    up to four answers, 18 (512²) and 4 (1024²) none, so a small ring never stalls."""
+    ring, fd = _Ring.create(size)
+    os.close(fd)
+    assert ring.slots == slots  # 32 MiB of 7-byte pixels
+    turns = requests(3, size)
+    renders = [("render", size, slot, r.transform, r.pivot) for slot, r in enumerate(turns)]
+    assert answered_together(size, renders) == counts
+
+
+def test_an_answer_that_came_with_a_message_whose_reading_was_stopped_is_dropped(
+    process: RenderProcess, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A time limit that lands while a message of answers is copied out ends the child;
+    the answer of the render waited for, copied out already, is not left behind."""
+    ahead = requests(8)
+    render(process, ahead[0])  # the ring is made and the context warm
+    process.provenance  # noqa: B018  (its answer is taken)
+    stopped = pid(process)
+    os.kill(stopped, signal.SIGSTOP)  # the renders below all wait when it goes on,
+    threading.Timer(0.3, os.kill, (stopped, signal.SIGCONT)).start()  # so four come at once
+    copies = 0
+    copy_out = render_process_module._copy_out
+
+    def copy_then_stop(*args: Any) -> Any:
+        nonlocal copies
+        copies += 1
+        if copies == 2:
+            raise WorkTimedOut("the limit, on the second answer of the message")
+        return copy_out(*args)
+
+    monkeypatch.setattr(render_process_module, "_copy_out", copy_then_stop)
+    with pytest.raises(WorkTimedOut):
+        next(process.render_each(ahead))
+    assert process._answers == {}
+    assert process._child is None  # ended: its numbering cannot be trusted
 
 
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
@@ -389,6 +449,44 @@ def test_one_render_process_per_backend_and_process() -> None:
     assert render_process("osmesa") is render_process("osmesa")
 
 
+def test_the_render_process_asked_for_again_starts_its_child_again_at_once() -> None:
+    """``check`` run again in the same process (``main(argv)``) lets its child go at
+    the end of each run; the next run's child starts as early as the first did."""
+    shared = render_process("osmesa")
+    shared.close(wait=False)
+    assert render_process("osmesa")._child is not None
+
+
+def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
+    gl: PyrenderRenderer,
+) -> None:
+    """The child keeps the socket's number, and a parent may hold thousands of files:
+    nothing waits on it with ``select``, which takes numbers below 1024 only."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and hard < 1200:
+        pytest.skip(f"this machine allows {hard} open files")
+    resource.setrlimit(resource.RLIMIT_NOFILE, (max(soft, 1200), hard))
+    held: list[int] = []
+    try:
+        while not held or held[-1] < 1100:
+            held.append(os.open(os.devnull, os.O_RDONLY))
+        high = RenderProcess("osmesa")
+        try:
+            child = high._child
+            assert child is not None
+            assert child.sock.fileno() >= 1024
+            many = requests(6)
+            images = list(high.render_each(many))
+        finally:
+            high.close()
+    finally:
+        for fd in held:
+            os.close(fd)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+    for image, request in zip(images, many, strict=True):
+        assert same(image, render(gl, request))
+
+
 def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
     from harness.render_process import _same
 
@@ -495,6 +593,17 @@ def test_the_child_never_loads_pyrender_s_viewer_and_renders_as_this_process_doe
     assert line == b"pyrender's viewer is not loaded in the render process"
     expected = render(gl, one)
     assert pixels == expected.color.tobytes() + expected.depth.tobytes()
+
+
+def test_each_size_is_warmed_once_however_often_its_context_is_opened(
+    gl: PyrenderRenderer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``run_unit`` opens the context before every scene: only the first warms it."""
+    rendered: list[tuple[int, int]] = []
+    monkeypatch.setattr(gl, "render_into", lambda *args: rendered.append(args[2]))
+    for size in ((40, 24), (40, 24), (24, 40), (40, 24)):
+        gl.warm(size)
+    assert rendered == [(40, 24), (24, 40)]
 
 
 def test_a_time_limit_that_ends_a_scene_midway_leaves_the_renders_after_it_right(

@@ -80,7 +80,7 @@ def run_as_process(program: str | None = None) -> NoReturn:
     its heap keeps the memory it frees (:func:`~harness.heap.keep_freed_memory`), and it
     ends by :func:`end_process`."""
     keep_freed_memory()
-    end_process(main(program=program))
+    end_process(main(program=program, whole_process=True))
 
 
 def end_process(status: int) -> NoReturn:
@@ -118,11 +118,17 @@ def _watched() -> bool:
     return monitoring is not None and any(monitoring.get_tool(i) for i in range(6))
 
 
-def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> int:
+def main(
+    argv: Sequence[str] | None = None, *, program: str | None = None, whole_process: bool = False
+) -> int:
     """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status.
 
     ``program`` is how the person invoked the harness, repeated in every hint
     (default: from ``sys.argv[0]``, see :func:`~harness.invocation.program_as_invoked`).
+    ``whole_process``: the process ends with the command (:func:`run_as_process`), so
+    what it starts need not outlive the command (``check`` lets its render process go
+    as soon as its last render is done); otherwise the render process is kept for the
+    next command in this process.
     """
     parser = build_parser()
     try:
@@ -130,6 +136,7 @@ def main(argv: Sequence[str] | None = None, *, program: str | None = None) -> in
     except SystemExit as exit_:
         return int(exit_.code or EXIT_OK)
     args.program = program or program_as_invoked()
+    args.whole_process = whole_process
     try:
         status: int = args.handler(args)
         return status

@@ -95,8 +95,8 @@ def run(args: argparse.Namespace) -> int:
         result = run_suite(
             suite, args.scenes_selected, options, on_scene=progress.scene, on_unit=progress.unit
         )
-    if process is not None:  # nothing renders after the run: the child's exit overlaps
-        process.close(wait=False)  # what follows, and the command's end reaps it
+    if process is not None and args.whole_process:  # nothing renders after the run: the
+        process.close(wait=False)  # child's exit overlaps what follows; end_process reaps it
     results_path = args.out / "results.json"
     write_results(result, results_path)
     if args.junit is not None:
