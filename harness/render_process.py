@@ -306,8 +306,7 @@ class RenderProcess:
         return number in self._answers or (child is not None and number >= child.first)
 
     def _forget(self, number: int) -> None:
-        child = self._child
-        if self._answers.pop(number, None) is None and child and number >= child.first:
+        if self._answers.pop(number, None) is None and self._owed(number):
             self._forgotten.add(number)  # still owed by the child: dropped when it comes
 
     def _receive(self) -> None:

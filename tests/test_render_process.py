@@ -290,9 +290,8 @@ def test_an_answer_that_came_with_a_message_whose_reading_was_stopped_is_dropped
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one = requests(1)[0]
-    render(process, one)
-    dead = pid(process)
+    one, child = rendered_once(process)
+    dead = child.process.pid
     os.kill(dead, signal.SIGSTOP)  # it cannot answer the request below before it dies
     threading.Timer(0.3, os.kill, (dead, signal.SIGKILL)).start()
     with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
@@ -337,9 +336,8 @@ def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
 def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one = requests(1)[0]
-    render(process, one)
-    hung = pid(process)
+    one, child = rendered_once(process)
+    hung = child.process.pid
     os.kill(hung, signal.SIGSTOP)  # as if stuck in the driver
     started = time.monotonic()
     with pytest.raises(WorkTimedOut), deadline(0.5, "the hung render"):
