@@ -550,33 +550,58 @@ def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
             os.waitpid(earlier.pid, os.WNOHANG)  # reaped already
 
 
-def test_the_child_never_loads_pyrender_s_viewer_and_renders_as_this_process_does(
+def stage_arrays() -> list[bytes]:
+    """Every array pyrender is given for the stage, node by node (each primitive's
+    positions, normals, colours and indices, and the node's pose), in a fixed order."""
+    from harness.stage import Stage
+
+    stage = Stage()
+    nodes = []
+    for node in stage.scene.get_nodes():
+        arrays = [np.asarray(stage.scene.get_pose(node))]
+        for primitive in getattr(node.mesh, "primitives", ()):
+            for name in ("positions", "normals", "color_0", "indices"):
+                value = getattr(primitive, name)  # indices: None, unless indexed
+                arrays.append(np.zeros(0) if value is None else np.asarray(value))
+        nodes.append(b"".join(a.dtype.str.encode() + a.tobytes() for a in arrays))
+    return sorted(nodes)
+
+
+def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this_process_does(
     gl: PyrenderRenderer, tmp_path: Path
 ) -> None:
-    """The render process's start: pyrender without its viewer (pyglet), a context
-    opened and warmed by a first render that is dropped; the renders after are this
-    process's, byte for byte, and the stand-in viewer says why it cannot be used."""
+    """The render process's start: pyrender without its viewer (pyglet) and without scipy
+    (trimesh's soft dependency), a context opened and warmed by a first render that is
+    dropped; the stage is this process's array for array, the renders after are this
+    process's byte for byte, and what was left out says why it cannot be used."""
     one = requests(1, (80, 56))[0]
     script = tmp_path / "child.py"
     script.write_text(
         textwrap.dedent(
             f"""
-            import sys
+            import pickle, sys
             import numpy as np
             from harness.render_process import _warm_up
             from harness.render import shared_renderer
+            from tests.test_render_process import stage_arrays
             _warm_up("osmesa")
             import pyrender
             assert "pyglet" not in sys.modules, "pyglet was imported"
+            assert "scipy" not in sys.modules, "scipy was imported"
             try:
                 pyrender.Viewer(None)
             except RuntimeError as exc:
+                print(exc)
+            try:
+                import scipy.spatial
+            except ModuleNotFoundError as exc:
                 print(exc)
             renderer = shared_renderer("osmesa")
             renderer.open((80, 56))
             renderer.warm((80, 56))
             image = renderer.render(np.array({one.transform.tolist()}), {one.pivot}, (80, 56))
-            sys.stdout.buffer.write(image.color.tobytes() + image.depth.tobytes())
+            pixels = image.color.tobytes() + image.depth.tobytes()
+            sys.stdout.buffer.write(pickle.dumps((stage_arrays(), pixels)))
             """
         )
     )
@@ -587,10 +612,29 @@ def test_the_child_never_loads_pyrender_s_viewer_and_renders_as_this_process_doe
         timeout=60,
         check=True,
     )
-    line, _, pixels = done.stdout.partition(b"\n")
-    assert line == b"pyrender's viewer is not loaded in the render process"
+    viewer, unused, answer = done.stdout.split(b"\n", 2)
+    assert viewer == b"pyrender's viewer is not loaded in the render process"
+    assert unused == b"scipy is not loaded in the render process"
+    arrays, pixels = pickle.loads(answer)
+    assert arrays == stage_arrays()
     expected = render(gl, one)
     assert pixels == expected.color.tobytes() + expected.depth.tobytes()
+
+
+def test_what_the_render_process_leaves_out_is_left_out_only_if_not_loaded_already(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """In a process that has loaded scipy already (this one: the judging needs it), the
+    finder refuses nothing; it is put in place once."""
+    import scipy  # noqa: F401
+
+    monkeypatch.setattr(sys, "meta_path", list(sys.meta_path))
+    monkeypatch.delitem(sys.modules, "pyrender.viewer", raising=False)
+    for _ in range(2):
+        render_process_module._without_what_rendering_never_uses()
+    finders = [f for f in sys.meta_path if isinstance(f, render_process_module._NotLoadedHere)]
+    assert len(finders) == 1 and finders[0].packages == frozenset()
+    assert finders[0].find_spec("scipy.not_a_module", None) is None
 
 
 def test_each_size_is_warmed_once_however_often_its_context_is_opened(
