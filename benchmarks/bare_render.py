@@ -1,6 +1,6 @@
 """The floor ``bench_check.py`` measures ``harness check`` against, as a process of its own.
 
-    python benchmarks/bare_render.py POSES.npz [--digest] [--direct-readback]
+    python benchmarks/bare_render.py POSES.npz [--digest] [--direct-readback] [--lean-imports]
 
 It never imports ``harness``: it builds the same stage as ``harness.stage``
 (the face-coloured cube, the pivot marker, camera and lights) with trimesh
@@ -19,6 +19,11 @@ pixels ``check`` does; it is off while timing.
 does (restated here: the same bytes as pyrender's readback, with fewer
 passes over them), so that the harness's faster readback is not counted as
 less overhead: the benchmark's like-for-like baseline.
+
+``--lean-imports`` loads no more than the harness's render process does
+(``harness.render_process``, restated: neither pyrender's viewer, pyglet,
+nor trimesh's soft dependency scipy), so that the benchmark can show what
+the harness's start saves that way apart from its overhead.
 """
 
 from __future__ import annotations
@@ -27,15 +32,33 @@ import argparse
 import ctypes
 import hashlib
 import os
+import sys
 import types
+from collections.abc import Sequence
 from typing import Any
 
 os.environ["PYOPENGL_PLATFORM"] = "osmesa"  # before OpenGL is first imported
 
-import numpy as np
-import OpenGL.contextdata
-import pyrender
-import trimesh
+
+class RefuseScipy:
+    """An import finder that refuses scipy (trimesh imports it inside ``try``)."""
+
+    @staticmethod
+    def find_spec(name: str, path: Sequence[str] | None, target: object = None) -> None:
+        if name.partition(".")[0] == "scipy":
+            raise ModuleNotFoundError(f"{name} is not loaded here", name=name)
+
+
+if "--lean-imports" in sys.argv:  # read before the imports it changes
+    sys.meta_path.insert(0, RefuseScipy)
+    sys.modules["pyrender.viewer"] = types.ModuleType("pyrender.viewer")
+    sys.modules["pyrender.viewer"].Viewer = None  # type: ignore[attr-defined]
+
+# E402: these come after the lines above, which decide what they load
+import numpy as np  # noqa: E402
+import OpenGL.contextdata  # noqa: E402
+import pyrender  # noqa: E402
+import trimesh  # noqa: E402
 
 # The stage of harness.stage, restated.
 FACE_COLORS = {
@@ -146,6 +169,7 @@ def main() -> None:
     parser.add_argument("poses")
     parser.add_argument("--digest", action="store_true")
     parser.add_argument("--direct-readback", action="store_true")
+    parser.add_argument("--lean-imports", action="store_true")
     args = parser.parse_args()
     work = np.load(args.poses)
     key_contexts_by_address()

@@ -14,7 +14,10 @@ and taking medians; min, median and max are printed.  Sections:
            script reads back as the harness does (``--direct-readback``),
            so that what the harness saves in pyrender's readback is not
            counted as less overhead; the default suite is also timed against
-           the bare script reading back as pyrender does.  Before timing,
+           the bare script reading back as pyrender does, and against one
+           that loads no more than the harness's render process
+           (``--lean-imports``: no pyglet, no scipy), which shows the
+           harness's overhead apart from what its start saves that way.  Before timing,
            the bare script's pixels, both ways, are shown to be the
            harness's.
            On the default suite (goal ≤ 1.15), on a generated suite of
@@ -178,7 +181,7 @@ def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
         image = shared_renderer("osmesa").render(pose, (pivot[0], pivot[1], pivot[2]), size)
         digest.update(np.ascontiguousarray(image.color).data)
         digest.update(np.ascontiguousarray(image.depth).data)
-    for flags in ((), LIKE_FOR_LIKE):
+    for flags in ((), LIKE_FOR_LIKE, (*LIKE_FOR_LIKE, "--lean-imports")):
         bare = subprocess.run(
             [sys.executable, str(BARE_SCRIPT), str(first), "--digest", *flags],
             env=ENVIRONMENT,
@@ -389,9 +392,11 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
     default = workload("default", ROOT / "scenes", ROOT / "golden", work)
     confirm_same_pixels(default, work, limit=default.renders)
     pyrender_s_readback = "default suite, 256², bare reading back as pyrender does"
+    lean = "default suite, 256², bare loading no more than the render process"
     loads: list[tuple[str, Workload, str, Sequence[str]]] = [
         ("default suite, 256²", default, "≤ 1.15", LIKE_FOR_LIKE),
         (pyrender_s_readback, default, "-", ()),
+        (lean, default, "-", (*LIKE_FOR_LIKE, "--lean-imports")),
         (
             "generated, 256²",
             generated_workload("long", 256, args.renders, work),

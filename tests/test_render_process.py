@@ -633,8 +633,13 @@ def test_what_the_render_process_leaves_out_is_left_out_only_if_not_loaded_alrea
     for _ in range(2):
         render_process_module._without_what_rendering_never_uses()
     finders = [f for f in sys.meta_path if isinstance(f, render_process_module._NotLoadedHere)]
-    assert len(finders) == 1 and finders[0].packages == frozenset()
-    assert finders[0].find_spec("scipy.not_a_module", None) is None
+    assert len(finders) == 1
+    assert finders[0].packages == frozenset()
+    finders[0].find_spec("scipy.sparse", None)  # refuses nothing: leaves it to the others
+    refusing = render_process_module._NotLoadedHere(frozenset({"scipy"}))
+    with pytest.raises(ModuleNotFoundError, match="^scipy.sparse is not loaded in the render"):
+        refusing.find_spec("scipy.sparse", None)
+    refusing.find_spec("scipyx", None)  # a package of its own
 
 
 def test_each_size_is_warmed_once_however_often_its_context_is_opened(
