@@ -637,7 +637,8 @@ def test_what_the_render_process_leaves_out_is_left_out_only_if_not_loaded_alrea
     assert finders[0].packages == frozenset()
     finders[0].find_spec("scipy.sparse", None)  # refuses nothing: leaves it to the others
     refusing = render_process_module._NotLoadedHere(frozenset({"scipy"}))
-    with pytest.raises(ModuleNotFoundError, match="^scipy.sparse is not loaded in the render"):
+    refused = r"^scipy\.sparse is not loaded in the render process$"
+    with pytest.raises(ModuleNotFoundError, match=refused):
         refusing.find_spec("scipy.sparse", None)
     refusing.find_spec("scipyx", None)  # a package of its own
 
