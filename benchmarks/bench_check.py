@@ -23,6 +23,15 @@ and taking medians; min, median and max are printed.  Sections:
            On the default suite (goal ≤ 1.15), on a generated suite of
            ``--renders`` renders at 256² (goal ≤ 1.10), and at each of
            ``--sizes`` on generated scenes of ``--size-renders`` renders.
+           At each size, two more scenes, one of four times as many renders
+           as the other (200 and 50 at 1024², twice as many at half the
+           side, so that their difference takes about as long to render at
+           every size), are timed in the same rounds (the four commands in turn,
+           reversed every other round), for the *marginal* ratio: what the
+           renders between the two cost, check against bare, their starts
+           and ends cancelled.  Its CPU ratio is the judging's work per render
+           against the render's own, size by size; its wall ratio adds
+           what that work takes from the renders' cores.
            Generated scenes are written to a temporary folder and their
            goldens made there by ``harness update``; like the default
            suite, one image in twenty is fully compared (a ``measure``
@@ -233,6 +242,54 @@ def paired(load: Workload, pairs: int, bare_flags: Sequence[str] = LIKE_FOR_LIKE
     return Paired(load.label, load.renders, check, bare)
 
 
+@dataclass(frozen=True)
+class Marginal:
+    """A small and a large workload of one size, timed in the same rounds."""
+
+    small: Paired
+    large: Paired
+
+    def ratios(self, of: Callable[[Spread], list[float]]) -> list[float]:
+        """Round by round: (check large − check small) / (bare large − bare small)."""
+        rounds = zip(
+            of(self.large.check),
+            of(self.small.check),
+            of(self.large.bare),
+            of(self.small.bare),
+            strict=True,
+        )
+        return [(cl - cs) / (bl - bs) for cl, cs, bl, bs in rounds]
+
+    def ratio(self, of: Callable[[Spread], list[float]]) -> float:
+        """The same of the medians."""
+        (cl, cs, bl, bs) = (
+            statistics.median(of(spread))
+            for spread in (self.large.check, self.small.check, self.large.bare, self.small.bare)
+        )
+        return (cl - cs) / (bl - bs)
+
+
+def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
+    """Both workloads, check and bare, in turn, ``pairs`` rounds (see the module's
+    docstring)."""
+    result = Marginal(
+        Paired(small.label, small.renders, Spread(), Spread()),
+        Paired(large.label, large.renders, Spread(), Spread()),
+    )
+    runs = [
+        (result.large.check, large.check_argv()),
+        (result.large.bare, large.bare_argv(*LIKE_FOR_LIKE)),
+        (result.small.check, small.check_argv()),
+        (result.small.bare, small.bare_argv(*LIKE_FOR_LIKE)),
+    ]
+    for _, argv in runs:  # warm: page cache, compiled scene scripts
+        run_process(argv)
+    for i in range(pairs):
+        for into, argv in runs if i % 2 == 0 else runs[::-1]:
+            into.timings.append(run_process(argv))
+    return result
+
+
 def print_paired(result: Paired, goal: str) -> None:
     print(
         f"  {result.label}: {result.renders} renders; check {spread(result.check.walls())} s, "
@@ -404,28 +461,62 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
             LIKE_FOR_LIKE,
         ),
     ]
-    for size in (int(s) for s in args.sizes.split(",") if s):
-        load = generated_workload(f"size{size}", size, args.size_renders, work)
-        loads.append((f"generated, {size}²", load, "-", LIKE_FOR_LIKE))
     table = []
     for name, load, goal, bare_flags in loads:
         if load is not default:
             confirm_same_pixels(load, work)
         result = paired(load, args.pairs, bare_flags)
         print_paired(result, goal)
-        per_pair = f"{min(result.ratios()):.3f}–{max(result.ratios()):.3f}"
+        table.append(paired_row(f"whole process: {name}", result, goal))
+    for size in (int(s) for s in args.sizes.split(",") if s):
+        load = generated_workload(f"size{size}", size, args.size_renders, work)
+        confirm_same_pixels(load, work)
+        # the marginal renders take about as long at every size: twice as many at half the
+        # side (a render's time grows more slowly than its pixels)
+        renders = args.size_renders * max(1, 1024 // size)
+        large = load
+        if renders != load.renders:
+            large = generated_workload(f"size{size}large", size, renders, work)
+            result = paired(load, args.pairs)
+            print_paired(result, "-")
+            table.append(paired_row(f"whole process: generated, {size}²", result, "-"))
+        small = generated_workload(f"size{size}small", size, large.renders // 4, work)
+        sized = marginal(small, large, args.pairs)
+        if large is load:
+            print_paired(sized.large, "-")
+            table.append(paired_row(f"whole process: generated, {size}²", sized.large, "-"))
+        walls, cpus = sized.ratios(Spread.walls), sized.ratios(Spread.cpus)
+        print(
+            f"    marginal, {size}², {small.renders} → {large.renders} renders: wall "
+            f"{sized.ratio(Spread.walls):.3f} (medians; per round {spread(walls, 3)}); "
+            f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)})"
+        )
         table.append(
             row(
-                f"whole process: {name}",
-                result.renders,
-                spread(result.check.walls()),
-                spread(result.bare.walls()),
-                f"**{result.ratio():.3f}** ({per_pair})",
-                f"{result.cpu_ratio():.3f}",
-                goal,
+                f"whole process: generated, {size}², marginal: renders {small.renders + 1}–"
+                f"{large.renders}",
+                large.renders - small.renders,
+                "-",
+                "-",
+                f"**{sized.ratio(Spread.walls):.3f}** ({min(walls):.3f}–{max(walls):.3f})",
+                f"{sized.ratio(Spread.cpus):.3f} ({min(cpus):.3f}–{max(cpus):.3f})",
+                "-",
             )
         )
     return table
+
+
+def paired_row(name: str, result: Paired, goal: str) -> str:
+    per_pair = f"{min(result.ratios()):.3f}–{max(result.ratios()):.3f}"
+    return row(
+        name,
+        result.renders,
+        spread(result.check.walls()),
+        spread(result.bare.walls()),
+        f"**{result.ratio():.3f}** ({per_pair})",
+        f"{result.cpu_ratio():.3f}",
+        goal,
+    )
 
 
 def first_result(args: argparse.Namespace, work: Path) -> list[str]:
