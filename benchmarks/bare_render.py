@@ -34,31 +34,20 @@ import hashlib
 import os
 import sys
 import types
-from collections.abc import Sequence
 from typing import Any
 
 os.environ["PYOPENGL_PLATFORM"] = "osmesa"  # before OpenGL is first imported
 
 
-class RefuseScipy:
-    """An import finder that refuses scipy (trimesh imports it inside ``try``)."""
-
-    @staticmethod
-    def find_spec(name: str, path: Sequence[str] | None, target: object = None) -> None:
-        if name.partition(".")[0] == "scipy":
-            raise ModuleNotFoundError(f"{name} is not loaded here", name=name)
-
-
 if "--lean-imports" in sys.argv:  # read before the imports it changes
-    sys.meta_path.insert(0, RefuseScipy)
+    sys.modules["scipy"] = None  # type: ignore[assignment]  # absent: trimesh goes without
     sys.modules["pyrender.viewer"] = types.ModuleType("pyrender.viewer")
     sys.modules["pyrender.viewer"].Viewer = None  # type: ignore[attr-defined]
 
-# E402: these come after the lines above, which decide what they load
-import numpy as np  # noqa: E402
-import OpenGL.contextdata  # noqa: E402
-import pyrender  # noqa: E402
-import trimesh  # noqa: E402
+import numpy as np  # after the lines above, which decide what these load
+import OpenGL.contextdata
+import pyrender
+import trimesh
 
 # The stage of harness.stage, restated.
 FACE_COLORS = {
@@ -165,7 +154,10 @@ def read_back_directly(offscreen: Any) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    # no abbreviations: --lean-imports is read from sys.argv as written, before parsing
+    parser = argparse.ArgumentParser(
+        description=(__doc__ or "").splitlines()[0], allow_abbrev=False
+    )
     parser.add_argument("poses")
     parser.add_argument("--digest", action="store_true")
     parser.add_argument("--direct-readback", action="store_true")

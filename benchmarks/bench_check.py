@@ -23,15 +23,17 @@ and taking medians; min, median and max are printed.  Sections:
            On the default suite (goal ≤ 1.15), on a generated suite of
            ``--renders`` renders at 256² (goal ≤ 1.10), and at each of
            ``--sizes`` on generated scenes of ``--size-renders`` renders.
-           At each size, two more scenes, one of four times as many renders
-           as the other (200 and 50 at 1024², twice as many at half the
+           At each size, two scenes, one of about four times as many renders
+           as the other (200 and 48 at 1024², twice as many at half the
            side, so that their difference takes about as long to render at
-           every size), are timed in the same rounds (the four commands in turn,
-           reversed every other round), for the *marginal* ratio: what the
-           renders between the two cost, check against bare, their starts
-           and ends cancelled.  Its CPU ratio is the judging's work per render
-           against the render's own, size by size; its wall ratio adds
-           what that work takes from the renders' cores.
+           every size; at 1024² the larger is the scene above), are timed
+           in the same rounds (the four commands in turn, reversed every
+           other round), for the *marginal* ratio: what the renders between
+           the two cost, check against bare, their starts and ends
+           cancelled.  Its CPU ratio is check's CPU per render (rendering
+           and judging) against the bare script's (rendering alone), size by
+           size; its wall ratio adds what the judging takes from the
+           renders' cores.
            Generated scenes are written to a temporary folder and their
            goldens made there by ``harness update``; like the default
            suite, one image in twenty is fully compared (a ``measure``
@@ -481,6 +483,8 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
             print_paired(result, "-")
             table.append(paired_row(f"whole process: generated, {size}²", result, "-"))
         small = generated_workload(f"size{size}small", size, large.renders // 4, work)
+        for extra in {large, small} - {load}:
+            confirm_same_pixels(extra, work)
         sized = marginal(small, large, args.pairs)
         if large is load:
             print_paired(sized.large, "-")

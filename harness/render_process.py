@@ -59,7 +59,7 @@ import sys
 import tempfile
 import types
 from collections import deque
-from collections.abc import Callable, Generator, Iterable, Sequence
+from collections.abc import Callable, Generator, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -548,37 +548,25 @@ def _warm_up(backend: str) -> None:
 
 
 #: Packages that pyrender and trimesh import but the render process never uses, so it
-#: does not load them: trimesh imports scipy (0.2–0.3 s of this process's start, before
-#: its first render) inside ``try``, as a soft dependency, and fails only where a
-#: function needs it (convex hulls, k-d trees, voxels); the stage's box and sphere
-#: need none of them.
+#: does not load them.  trimesh imports scipy (0.2–0.3 s of this process's start, before
+#: its first render) inside ``try``, as a soft dependency: without it, the functions
+#: that need it fail (convex hulls, k-d trees, voxels) or take another way (connected
+#: components through networkx), and the stage's box and sphere call none of them.
 UNUSED_HERE = ("scipy",)
 
 
-class _NotLoadedHere:
-    """An import finder that refuses ``packages`` and their modules, naming this
-    process, so that whatever did use one would say why it is missing."""
-
-    def __init__(self, packages: frozenset[str]) -> None:
-        self.packages = packages
-
-    def find_spec(
-        self, fullname: str, path: Sequence[str] | None, target: types.ModuleType | None = None
-    ) -> None:
-        if fullname.partition(".")[0] in self.packages:
-            raise ModuleNotFoundError(
-                f"{fullname} is not loaded in the render process", name=fullname
-            )
-
-
 def _without_what_rendering_never_uses() -> None:
-    """Let ``import pyrender`` skip what this process never uses: :data:`UNUSED_HERE`
-    (unless already loaded), and pyrender's on-screen viewer (pyglet: 0.1 s), which
-    pyrender imports with the package: this process never opens a window, so a
-    stand-in takes the viewer's module's place."""
-    if not any(isinstance(finder, _NotLoadedHere) for finder in sys.meta_path):
-        unused = frozenset(name for name in UNUSED_HERE if name not in sys.modules)
-        sys.meta_path.insert(0, _NotLoadedHere(unused))
+    """Let ``import pyrender`` skip what this process never uses.
+
+    :data:`UNUSED_HERE` (unless already loaded) is marked absent in
+    ``sys.modules``, so that an import of it fails and a probe
+    (``importlib.util.find_spec``) finds nothing, as if it were not
+    installed.  pyrender imports its on-screen viewer (pyglet: 0.1 s) with
+    the package; this process never opens a window, so a stand-in takes the
+    viewer's module's place.
+    """
+    for name in UNUSED_HERE:
+        sys.modules.setdefault(name, None)  # type: ignore[arg-type]  # None: absent
 
     class Viewer:
         def __init__(self, *args: object, **kwargs: object) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 import pickle
 import resource
@@ -579,21 +580,22 @@ def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this
     script.write_text(
         textwrap.dedent(
             f"""
-            import pickle, sys
-            import numpy as np
+            import importlib.util, pickle, sys
             from harness.render_process import _warm_up
+            _warm_up("osmesa")
+            import numpy as np
+            import pyrender
             from harness.render import shared_renderer
             from tests.test_render_process import stage_arrays
-            _warm_up("osmesa")
-            import pyrender
             assert "pyglet" not in sys.modules, "pyglet was imported"
-            assert "scipy" not in sys.modules, "scipy was imported"
+            assert sys.modules["scipy"] is None, "scipy was imported"
+            assert importlib.util.find_spec("scipy") is None, "scipy was found"
             try:
                 pyrender.Viewer(None)
             except RuntimeError as exc:
                 print(exc)
             try:
-                import scipy.spatial
+                import scipy
             except ModuleNotFoundError as exc:
                 print(exc)
             renderer = shared_renderer("osmesa")
@@ -614,7 +616,7 @@ def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this
     )
     viewer, unused, answer = done.stdout.split(b"\n", 2)
     assert viewer == b"pyrender's viewer is not loaded in the render process"
-    assert unused == b"scipy is not loaded in the render process"
+    assert unused == b"import of scipy halted; None in sys.modules"
     arrays, pixels = pickle.loads(answer)
     assert arrays == stage_arrays()
     expected = render(gl, one)
@@ -624,23 +626,15 @@ def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this
 def test_what_the_render_process_leaves_out_is_left_out_only_if_not_loaded_already(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """In a process that has loaded scipy already (this one: the judging needs it), the
-    finder refuses nothing; it is put in place once."""
-    import scipy  # noqa: F401
+    """In a process that has loaded scipy already (this one: the judging needs it), it
+    stays loaded, and importing more of it works."""
+    import scipy
 
-    monkeypatch.setattr(sys, "meta_path", list(sys.meta_path))
-    monkeypatch.delitem(sys.modules, "pyrender.viewer", raising=False)
-    for _ in range(2):
-        render_process_module._without_what_rendering_never_uses()
-    finders = [f for f in sys.meta_path if isinstance(f, render_process_module._NotLoadedHere)]
-    assert len(finders) == 1
-    assert finders[0].packages == frozenset()
-    finders[0].find_spec("scipy.sparse", None)  # refuses nothing: leaves it to the others
-    refusing = render_process_module._NotLoadedHere(frozenset({"scipy"}))
-    refused = r"^scipy\.sparse is not loaded in the render process$"
-    with pytest.raises(ModuleNotFoundError, match=refused):
-        refusing.find_spec("scipy.sparse", None)
-    refusing.find_spec("scipyx", None)  # a package of its own
+    monkeypatch.setitem(sys.modules, "scipy", scipy)  # put back, whatever happens
+    monkeypatch.setitem(sys.modules, "pyrender.viewer", None)  # the stand-in: not here
+    render_process_module._without_what_rendering_never_uses()
+    assert sys.modules["scipy"] is scipy
+    importlib.import_module("scipy.ndimage")
 
 
 def test_each_size_is_warmed_once_however_often_its_context_is_opened(
