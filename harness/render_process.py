@@ -163,9 +163,7 @@ class RenderProcess:
     @property
     def provenance(self) -> Provenance:
         if self._provenance is None:
-            asked, self._asked = self._asked, None
-            if asked is None or not self._owed(asked):
-                asked = self._send(self._started(), ("provenance",))
+            asked, self._asked = self._asking(self._started()), None
             self._provenance = self._take(asked)
         return self._provenance
 
@@ -175,8 +173,8 @@ class RenderProcess:
         compile the context's shaders, while this process gets on."""
         child = self._started()
         opened = self._send(child, ("open", size))
-        if self._provenance is None and (self._asked is None or not self._owed(self._asked)):
-            self._asked = self._send(child, ("provenance",))
+        if self._provenance is None:
+            self._asking(child)
         self._take(opened)
 
     def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
@@ -240,6 +238,12 @@ class RenderProcess:
         child = self._started()  # once: every message of one request goes to one child
         request = RenderRequest(transform, pivot, size)
         return self._request_of(child, self._ring(child, size), kind, request)
+
+    def _asking(self, child: _Child) -> int:
+        """The request for :attr:`provenance` on its way, or else one sent to ``child``."""
+        if self._asked is None or not self._owed(self._asked):
+            self._asked = self._send(child, ("provenance",))
+        return self._asked
 
     def _request_of(self, child: _Child, ring: _Ring, kind: str, request: RenderRequest) -> int:
         """Send ``request`` to ``child``, into a slot of its ``ring`` for the size."""
