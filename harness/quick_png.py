@@ -1,10 +1,12 @@
 """A small, fast PNG encoder for pictures nobody commits: evidence and the report's pictures.
 
-8-bit RGB, no row filter, zlib level :data:`ZLIB_LEVEL`.  These files are
-written on every run and emptied with the output folder, so speed matters
-and their exact bytes do not: this encoder takes about a quarter of the time
-OpenImageIO takes at any level (0.55 ms against 2 ms for a 256² frame; the
-pictures are mostly flat, and compress about as small).  Goldens are not
+8-bit RGB, no row filter, deflated by ISA-L (``isal``) at
+:data:`DEFLATE_LEVEL`, into the zlib stream that PNG specifies.  These files
+are written on every run and emptied with the output folder, so speed
+matters and their exact bytes do not.  A 1024² frame takes about 0.35 ms to
+deflate, against 4.6–9.8 ms for the standard library's zlib at its fastest
+level, and comes out about half as large (8 KB against 17 KB: the pictures are
+mostly flat).  Goldens are not
 written here: they go through :mod:`harness.image_files`, whose fixed
 settings keep their bytes reproducible.  Any PNG reader decodes these files.
 """
@@ -16,11 +18,12 @@ import zlib
 from pathlib import Path
 
 import numpy as np
+from isal import isal_zlib
 from numpy.typing import NDArray
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-#: Fastest deflate: the files are not kept, so size is worth less than time.
-ZLIB_LEVEL = 1
+#: ISA-L's levels are 0–3; 1 deflates as fast as 0 here, and smaller.
+DEFLATE_LEVEL = 1
 
 
 def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
@@ -35,7 +38,7 @@ def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
         (
             PNG_SIGNATURE,
             _chunk(b"IHDR", header),
-            _chunk(b"IDAT", zlib.compress(rows.tobytes(), ZLIB_LEVEL)),
+            _chunk(b"IDAT", isal_zlib.compress(rows, DEFLATE_LEVEL)),
             _chunk(b"IEND", b""),
         )
     )
