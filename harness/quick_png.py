@@ -1,14 +1,14 @@
 """A small, fast PNG encoder for pictures nobody commits: evidence and the report's pictures.
 
 8-bit RGB, no row filter, deflated by ISA-L (``isal``) at
-:data:`DEFLATE_LEVEL`, into the zlib stream that PNG specifies.  These files
+:data:`DEFLATE_LEVEL` into the zlib stream that PNG specifies.  These files
 are written on every run and emptied with the output folder, so speed
-matters and their exact bytes do not.  A 1024² frame takes about 0.35 ms to
-deflate, against 4.6–9.8 ms for the standard library's zlib at its fastest
-level, and comes out about half as large (8 KB against 17 KB: the pictures are
-mostly flat).  Goldens are not
-written here: they go through :mod:`harness.image_files`, whose fixed
-settings keep their bytes reproducible.  Any PNG reader decodes these files.
+matters and their exact bytes do not.  Deflating a rendered 1024² frame
+takes about 0.37 ms, against 5.0 ms for the standard library's zlib at its
+fastest level, and gives 8 KB against 17 KB (0.024 against 0.34 ms at
+256²); the whole encoding takes about 0.7 ms at 1024².  Goldens are not written
+here: they go through :mod:`harness.image_files`, whose fixed settings keep
+their bytes reproducible.  Any PNG reader decodes these files.
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
     height, width, channels = pixels.shape
     if channels != 3:
         raise ValueError(f"expected (H, W, 3) RGB, got {pixels.shape}")
-    rows = np.zeros((height, 1 + width * 3), dtype=np.uint8)  # filter byte 0: none
+    rows = np.empty((height, 1 + width * 3), dtype=np.uint8)
+    rows[:, 0] = 0  # each row's filter byte: none
     rows[:, 1:] = pixels.reshape(height, width * 3)
     header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
     return b"".join(
