@@ -33,7 +33,11 @@ and taking medians; min, median and max are printed.  Sections:
            cancelled.  Its CPU ratio is check's CPU per render (rendering
            and judging) against the bare script's (rendering alone), size by
            size; its wall ratio adds what the judging takes from the
-           renders' cores.
+           renders' cores.  In those rounds ``check`` also reports its own
+           process's CPU time (the judging) apart from its render
+           process's (``REPORTING_OWN_CPU``), for a third figure measured
+           within one command: the judging's CPU for the renders between
+           the two scenes against their rendering's.
            Generated scenes are written to a temporary folder and their
            goldens made there by ``harness update``; like the default
            suite, one image in twenty is fully compared (a ``measure``
@@ -96,6 +100,7 @@ ENVIRONMENT = {**os.environ, "PYTHONPATH": str(ROOT), "PYOPENGL_PLATFORM": "osme
 class Timing:
     wall: float
     cpu: float  # all of the process's threads, llvmpipe's included
+    own: float | None = None  # of that, check's own process (the judging), where reported
 
 
 @dataclass
@@ -109,6 +114,14 @@ class Spread:
 
     def cpus(self) -> list[float]:
         return [t.cpu for t in self.timings]
+
+    def owns(self) -> list[float]:
+        """Check's own process's CPU times (the judging)."""
+        return [t.own for t in self.timings if t.own is not None]
+
+    def rendering(self) -> list[float]:
+        """Check's render processes' CPU times: all of its CPU time but its own."""
+        return [t.cpu - t.own for t in self.timings if t.own is not None]
 
 
 def spread(values: Sequence[float], digits: int = 2) -> str:
@@ -130,7 +143,36 @@ def run_process(argv: list[str]) -> Timing:
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(argv)}: exit {done.returncode}\n{done.stdout}{done.stderr}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return Timing(wall, cpu)
+    own = [float(line.split()[1]) for line in done.stderr.splitlines() if line[:8] == OWN_CPU]
+    return Timing(wall, cpu, own[-1] if own else None)
+
+
+OWN_CPU = "own-cpu "
+#: ``python -m harness`` as it is, but printing the CPU time of its own process (every
+#: thread of the judging) once its render processes are reaped, before it ends: the rest
+#: of its CPU time is theirs.
+REPORTING_OWN_CPU = f"""
+import resource, sys
+import harness.cli as cli
+from harness.invocation import python_m_harness
+end_process = cli.end_process
+def reporting(status):
+    rendering = sys.modules.get("harness.render_process")
+    if rendering is not None:
+        rendering.end_render_processes()
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    print("{OWN_CPU}" + str(own.ru_utime + own.ru_stime), file=sys.stderr)
+    end_process(status)
+cli.end_process = reporting
+cli.run_as_process(python_m_harness())
+"""
+
+
+def reporting_own_cpu(argv: list[str]) -> list[str]:
+    """``python -m harness ...`` (:func:`harness_argv`) as the same command that also
+    reports its own process's CPU time (:data:`REPORTING_OWN_CPU`)."""
+    assert argv[1:3] == ["-m", "harness"], argv
+    return [argv[0], "-c", REPORTING_OWN_CPU, *argv[3:]]
 
 
 def harness_argv(command: str, *args: str) -> list[str]:
@@ -270,6 +312,31 @@ class Marginal:
         )
         return (cl - cs) / (bl - bs)
 
+    def judging_shares(self) -> list[float]:
+        """Round by round, within check alone: the judging's CPU time for the renders
+        between the two workloads, against its render process's for them."""
+        rounds = zip(
+            self.large.check.owns(),
+            self.small.check.owns(),
+            self.large.check.rendering(),
+            self.small.check.rendering(),
+            strict=True,
+        )
+        return [(jl - js) / (rl - rs) for jl, js, rl, rs in rounds]
+
+    def judging_share(self) -> float:
+        """The same of the medians."""
+        (jl, js, rl, rs) = (
+            statistics.median(values)
+            for values in (
+                self.large.check.owns(),
+                self.small.check.owns(),
+                self.large.check.rendering(),
+                self.small.check.rendering(),
+            )
+        )
+        return (jl - js) / (rl - rs)
+
 
 def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
     """Both workloads, check and bare, in turn, ``pairs`` rounds (see the module's
@@ -279,9 +346,9 @@ def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
         Paired(large.label, large.renders, Spread(), Spread()),
     )
     runs = [
-        (result.large.check, large.check_argv()),
+        (result.large.check, reporting_own_cpu(large.check_argv())),
         (result.large.bare, large.bare_argv(*LIKE_FOR_LIKE)),
-        (result.small.check, small.check_argv()),
+        (result.small.check, reporting_own_cpu(small.check_argv())),
         (result.small.bare, small.bare_argv(*LIKE_FOR_LIKE)),
     ]
     for _, argv in runs:  # warm: page cache, compiled scene scripts
@@ -490,15 +557,19 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
             print_paired(sized.large, "-")
             table.append(paired_row(f"whole process: generated, {size}²", sized.large, "-"))
         walls, cpus = sized.ratios(Spread.walls), sized.ratios(Spread.cpus)
+        shares = sized.judging_shares()
         print(
             f"    marginal, {size}², {small.renders} → {large.renders} renders: wall "
             f"{sized.ratio(Spread.walls):.3f} (medians; per round {spread(walls, 3)}); "
-            f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)})"
+            f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)}); in check, "
+            f"judging CPU / rendering CPU {sized.judging_share():.3f} "
+            f"(per round {spread(shares, 3)})"
         )
         table.append(
             row(
                 f"whole process: generated, {size}², marginal: renders {small.renders + 1}–"
-                f"{large.renders}",
+                f"{large.renders} (in check: judging CPU {sized.judging_share():.2f}× "
+                f"rendering CPU, {min(shares):.2f}–{max(shares):.2f})",
                 large.renders - small.renders,
                 "-",
                 "-",
