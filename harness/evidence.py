@@ -127,9 +127,7 @@ class EvidenceFolder:
         expected_path = folder / f"{name}.expected.png"
         diff_path = folder / f"{name}.diff.png"
         self._picture(expected_path, expected)
-        self._write(
-            lambda: write_quick_png(diff_path, diff_image(actual, expected, tolerance, classes))
-        )
+        self._write(partial(_write_diff, diff_path, actual, expected, tolerance, classes))
         return expected_path, diff_path
 
     def _picture(self, path: Path, image: RenderedImage) -> None:
