@@ -143,7 +143,7 @@ def run_process(argv: list[str]) -> Timing:
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(argv)}: exit {done.returncode}\n{done.stdout}{done.stderr}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    own = [float(line.split()[1]) for line in done.stderr.splitlines() if line[:8] == OWN_CPU]
+    own = [float(line.split()[1]) for line in done.stderr.splitlines() if line.startswith(OWN_CPU)]
     return Timing(wall, cpu, own[-1] if own else None)
 
 
@@ -355,7 +355,10 @@ def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
         run_process(argv)
     for i in range(pairs):
         for into, argv in runs if i % 2 == 0 else runs[::-1]:
-            into.timings.append(run_process(argv))
+            timing = run_process(argv)
+            if argv[1] == "-c" and timing.own is None:
+                raise SystemExit(f"{' '.join(argv[3:])}: reported no {OWN_CPU.strip()} line")
+            into.timings.append(timing)
     return result
 
 
