@@ -295,47 +295,49 @@ class Marginal:
 
     def ratios(self, of: Callable[[Spread], list[float]]) -> list[float]:
         """Round by round: (check large − check small) / (bare large − bare small)."""
-        rounds = zip(
-            of(self.large.check),
-            of(self.small.check),
-            of(self.large.bare),
-            of(self.small.bare),
-            strict=True,
-        )
-        return [(cl - cs) / (bl - bs) for cl, cs, bl, bs in rounds]
+        return per_round(*self._check_and_bare(of))
 
     def ratio(self, of: Callable[[Spread], list[float]]) -> float:
         """The same of the medians."""
-        (cl, cs, bl, bs) = (
-            statistics.median(of(spread))
-            for spread in (self.large.check, self.small.check, self.large.bare, self.small.bare)
-        )
-        return (cl - cs) / (bl - bs)
+        return of_medians(*self._check_and_bare(of))
 
     def judging_shares(self) -> list[float]:
         """Round by round, within check alone: the judging's CPU time for the renders
         between the two workloads, against its render process's for them."""
-        rounds = zip(
-            self.large.check.owns(),
-            self.small.check.owns(),
-            self.large.check.rendering(),
-            self.small.check.rendering(),
-            strict=True,
-        )
-        return [(jl - js) / (rl - rs) for jl, js, rl, rs in rounds]
+        return per_round(*self._judging_and_rendering())
 
     def judging_share(self) -> float:
         """The same of the medians."""
-        (jl, js, rl, rs) = (
-            statistics.median(values)
-            for values in (
-                self.large.check.owns(),
-                self.small.check.owns(),
-                self.large.check.rendering(),
-                self.small.check.rendering(),
-            )
-        )
-        return (jl - js) / (rl - rs)
+        return of_medians(*self._judging_and_rendering())
+
+    def _check_and_bare(self, of: Callable[[Spread], list[float]]) -> Differences:
+        large, small = self.large, self.small
+        return of(large.check), of(small.check), of(large.bare), of(small.bare)
+
+    def _judging_and_rendering(self) -> Differences:
+        large, small = self.large.check, self.small.check
+        return large.owns(), small.owns(), large.rendering(), small.rendering()
+
+
+#: Four series of a marginal figure: the large and small workloads' of what is divided,
+#: then of what divides it.
+Differences = tuple[list[float], list[float], list[float], list[float]]
+
+
+def per_round(
+    large: list[float], small: list[float], large_by: list[float], small_by: list[float]
+) -> list[float]:
+    """Round by round: (large − small) / (large_by − small_by)."""
+    rounds = zip(large, small, large_by, small_by, strict=True)
+    return [(a - b) / (c - d) for a, b, c, d in rounds]
+
+
+def of_medians(
+    large: list[float], small: list[float], large_by: list[float], small_by: list[float]
+) -> float:
+    """(large − small) / (large_by − small_by) of the series' medians."""
+    a, b, c, d = (statistics.median(series) for series in (large, small, large_by, small_by))
+    return (a - b) / (c - d)
 
 
 def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
@@ -356,7 +358,7 @@ def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
     for i in range(pairs):
         for into, argv in runs if i % 2 == 0 else runs[::-1]:
             timing = run_process(argv)
-            if argv[1] == "-c" and timing.own is None:
+            if (into is result.large.check or into is result.small.check) and timing.own is None:
                 raise SystemExit(f"{' '.join(argv[3:])}: reported no {OWN_CPU.strip()} line")
             into.timings.append(timing)
     return result
