@@ -15,11 +15,11 @@ when more requests wait and the ring has slots to spare (each message wakes
 a parent waiting for it; an answer held keeps its slot from the renders
 ahead).
 Pixels travel through shared memory, one ring of slots per image size
-that both processes map (:data:`RING_BYTES` of them, from 2 to
-:data:`MOST_SLOTS` slots).  The child reads its renders back straight into
-a slot (:func:`~harness.readback.reading_into`); a slot is copied out as soon as its answer
-arrives, and only then used again, so an image never changes under its
-reader.  An image whose bytes are the last one's (a frame's representations
+that both processes map (:func:`_slots_for`: 64 slots at 256², 8 at
+1024²).  The child reads its renders back straight into a slot
+(:func:`~harness.readback.reading_into`); a slot is copied out as soon as
+its answer arrives, and only then used again, so an image never changes
+under its reader.  An image whose bytes are the last one's (a frame's representations
 agree) is not copied again: it shares that one's arrays, which are
 read-only.  The child is as far ahead as the ring allows, less one slot, kept
 for the renders a failing frame asks for one at a time
@@ -74,8 +74,13 @@ if TYPE_CHECKING:  # numpy and the rest load after the child has started
     from harness.render import Labels, RenderRequest, Size
     from harness.types import FloatArray, Vector
 
-RING_BYTES = 32 << 20  # shared memory for one image size's slots
+RING_BYTES = 32 << 20  # shared memory for one image size's slots, as a rule
 MOST_SLOTS = 64
+#: A measured comparison stops the judging for about four renders' time at any size (both
+#: scale with the pixels), and the child renders on into the ring's slots meanwhile: with
+#: only 4 slots at 1024², it waited 80 ms in 200 renders; with 8, 6 ms.
+FEWEST_SLOTS = 8
+RING_MOST_BYTES = 256 << 20  # but fewer slots than FEWEST_SLOTS, where they take more
 #: At most this many answers go in one message, while more requests wait: each message
 #: wakes a parent waiting for it, which costs the child about 70 µs (4 % of a 256² render).
 ANSWERS_AT_ONCE = 4
@@ -84,6 +89,16 @@ _PIXEL_BYTES = 3 + 4  # RGB uint8, then depth float32
 _LIMIT = 1 << 16  # bytes: every message is far smaller (pixels go through the rings; an
 # error is cut to 2,000 characters, so that a message of them fits too)
 _REAP_WITHIN = 5.0  # seconds a killed child has to be gone
+
+
+def _slots_for(size: Size) -> int:
+    """How many images of ``size`` a ring holds: as many as :data:`RING_BYTES` holds, up
+    to :data:`MOST_SLOTS`; but at least :data:`FEWEST_SLOTS` (fewer only where they would
+    take more than :data:`RING_MOST_BYTES`), and 2 in any case."""
+    width, height = size
+    image = width * height * _PIXEL_BYTES
+    most = min(RING_BYTES // image, MOST_SLOTS)
+    return max(most, min(FEWEST_SLOTS, RING_MOST_BYTES // image), 2)
 
 
 class _Ring:
@@ -105,7 +120,7 @@ class _Ring:
     def create(cls, size: Size) -> tuple[_Ring, int]:
         """A new ring and the file descriptor that maps it (for the child; close it after)."""
         width, height = size
-        slots = min(max(RING_BYTES // (width * height * _PIXEL_BYTES), 2), MOST_SLOTS)
+        slots = _slots_for(size)
         if hasattr(os, "memfd_create"):
             fd = os.memfd_create("harness-ring", os.MFD_CLOEXEC)
         else:  # no memfd (not Linux): an unlinked temporary file serves

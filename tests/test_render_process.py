@@ -30,6 +30,7 @@ from harness.render_process import (
     RenderProcess,
     _Child,
     _Ring,
+    _slots_for,
     _spawn,
     end_render_processes,
     render_process,
@@ -244,20 +245,38 @@ def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_
     [
         ((256, 256), 64, [1 + 3]),  # the ring's answer and three renders' together
         ((512, 512), 18, [1 + 1, 1, 1]),  # a render's answer never waits: 18 slots
-        ((1024, 1024), 4, [1 + 1, 1, 1]),
+        ((1024, 1024), 8, [1 + 1, 1, 1]),
     ],
 )
 def test_a_render_s_answer_waits_for_others_only_where_the_ring_has_slots_to_spare(
     size: tuple[int, int], slots: int, counts: list[int]
 ) -> None:
     """An answer held back keeps its slot from the renders ahead: 64 slots (256²) hold
-    up to four answers, 18 (512²) and 4 (1024²) none, so a small ring never stalls."""
+    up to four answers, 18 (512²) and 8 (1024²) none, so a small ring never stalls."""
     ring, fd = _Ring.create(size)
     os.close(fd)
-    assert ring.slots == slots  # 32 MiB of 7-byte pixels
+    assert ring.slots == slots  # 32 MiB of 7-byte pixels, but at least 8 slots
     turns = requests(3, size)
     renders = [("render", size, slot, r.transform, r.pivot) for slot, r in enumerate(turns)]
     assert answered_together(size, renders) == counts
+
+
+@pytest.mark.parametrize(
+    ("size", "slots"),
+    [
+        ((1, 1), 64),  # at most 64
+        ((256, 256), 64),  # 32 MiB hold 73 images of 448 KiB
+        ((512, 512), 18),  # and 18 of 1.75 MiB
+        ((1024, 1024), 8),  # 4 of 7 MiB: 8 at the least (56 MiB)
+        ((3000, 3000), 4),  # 8 of 60.1 MiB would pass 256 MiB, which holds 4
+        ((4096, 4096), 2),  # 256 MiB hold 2 of 112 MiB
+        ((8192, 8192), 2),  # and none of 448 MiB: 2 in any case
+    ],
+)
+def test_a_ring_holds_enough_slots_to_carry_the_child_over_a_pause_within_bounds(
+    size: tuple[int, int], slots: int
+) -> None:
+    assert _slots_for(size) == slots
 
 
 def test_an_answer_that_came_with_a_message_whose_reading_was_stopped_is_dropped(
