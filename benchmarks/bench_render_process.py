@@ -5,33 +5,37 @@
 At each size (256², 512², 1024²), N renders of the turning cube, each of a
 new pose, are timed three ways on OSMesa:
 
-- **in process**: ``PyrenderRenderer.render_into`` the same two arrays, as
-  the bare script renders (the baseline);
+- **in process**: ``PyrenderRenderer.render_into`` the same two arrays, a
+  render loop in one process (the baseline);
 - **render process**: ``RenderProcess.render_each``, this process taking
   each image and doing nothing else with it, as a ``check`` that judged in
-  no time would: the cost of the traffic and of the copy out of the ring;
+  no time would: what the traffic, the copy out of the ring and the two
+  processes waking each other cost;
 - **render process, each image copied again**: the same, with this process
   copying each image's colour and depth once more, as much memory traffic
   as judging a representation that agrees with the last (both images read).
 
-R rounds, the three in turn, the order reversed every other round; each
-size's render process and context are warm before timing, and the three
-ways' images are checked to be the same bytes.  Printed: the median time a
-render over the rounds, and its ratio to rendering in process.  The third
-row is work done on the other core: on a 2-core machine whose render keeps
-more than one core busy (1024²), it shows what any judging beside the
-renders costs them, before it does anything but read memory.
+Before timing, each way renders the N once, untimed: that warms each size's
+context in both processes and touches the ring's slots, and the SHA-256 of
+every image each way renders must be the same.  Then R rounds, the three
+in turn, the order reversed every other round.  Printed: the median time a
+render over the rounds, and its ratio to rendering in process.  The copy
+in the third way is work done beside the renders, on whatever core
+llvmpipe leaves: it shows what judging costs the renders before it does
+anything but copy memory.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import statistics
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 os.environ["PYOPENGL_PLATFORM"] = "osmesa"  # before OpenGL is first imported
 
@@ -41,7 +45,6 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from harness import matrices  # noqa: E402  (after the platform is chosen)
-from harness.image import RenderedImage  # noqa: E402
 from harness.render import PyrenderRenderer, RenderRequest  # noqa: E402
 from harness.render_process import RenderProcess  # noqa: E402
 
@@ -63,24 +66,30 @@ def requests(count: int, size: tuple[int, int]) -> list[RenderRequest]:
     ]
 
 
-def in_process(renderer: PyrenderRenderer, work: list[RenderRequest]) -> list[bytes]:
+Digest = Any  # hashlib's object, or None: no digest, as when timed
+
+
+def in_process(renderer: PyrenderRenderer, work: list[RenderRequest], digest: Digest) -> None:
     width, height = work[0].size
     color = np.empty((height, width, 3), np.uint8)
     depth = np.empty((height, width), np.float32)
     for request in work:
         renderer.render_into(request.transform, request.pivot, request.size, color, depth)
-    return [np.flip(color, axis=0).tobytes(), depth.tobytes()]  # the last image's
+        if digest is not None:  # rows top first, as a RenderedImage holds them
+            digest.update(np.flip(color, axis=0).tobytes())
+            digest.update(depth.tobytes())
 
 
-def through(process: RenderProcess, work: list[RenderRequest], *, copy_again: bool) -> list[bytes]:
-    last: RenderedImage | None = None
+def through(
+    process: RenderProcess, work: list[RenderRequest], digest: Digest, *, copy_again: bool
+) -> None:
     for image in process.render_each(work):
         if copy_again:
             np.copy(image.color)
             np.copy(image.depth)
-        last = image
-    assert last is not None
-    return [last.color.tobytes(), last.depth.tobytes()]
+        if digest is not None:
+            digest.update(image.color.tobytes())
+            digest.update(image.depth.tobytes())
 
 
 def main() -> None:
@@ -90,11 +99,11 @@ def main() -> None:
     args = parser.parse_args()
     renderer = PyrenderRenderer("osmesa")
     process = RenderProcess("osmesa")
-    ways: dict[str, Callable[[list[RenderRequest]], list[bytes]]] = {
-        "in process": lambda work: in_process(renderer, work),
-        "render process": lambda work: through(process, work, copy_again=False),
+    ways: dict[str, Callable[[list[RenderRequest], Digest], None]] = {
+        "in process": lambda work, digest: in_process(renderer, work, digest),
+        "render process": lambda work, digest: through(process, work, digest, copy_again=False),
         "render process, each image copied again": (
-            lambda work: through(process, work, copy_again=True)
+            lambda work, digest: through(process, work, digest, copy_again=True)
         ),
     }
     print("| size | way | ms a render (median of rounds) | ratio to in process |")
@@ -102,15 +111,17 @@ def main() -> None:
     try:
         for size in SIZES:
             work = requests(args.renders, size)
-            last = {name: way(work[:2]) for name, way in ways.items()}  # warm, and the same?
-            if len({tuple(images) for images in last.values()}) != 1:
+            digests = {name: hashlib.sha256() for name in ways}
+            for name, way in ways.items():  # untimed: warm, and every image the same bytes?
+                way(work, digests[name])
+            if len({digest.digest() for digest in digests.values()}) != 1:
                 raise SystemExit(f"{size}: the ways' images differ")
             times: dict[str, list[float]] = {name: [] for name in ways}
             for round_ in range(args.rounds):
                 order = list(ways) if round_ % 2 == 0 else list(reversed(ways))
                 for name in order:
                     start = time.perf_counter()
-                    ways[name](work)
+                    ways[name](work, None)
                     times[name].append((time.perf_counter() - start) / args.renders * 1000)
             base = statistics.median(times["in process"])
             for name, values in times.items():

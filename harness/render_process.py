@@ -78,9 +78,9 @@ RING_BYTES = 32 << 20  # shared memory for one image size's slots, as a rule
 MOST_SLOTS = 64
 #: A measured comparison stops the judging for about four renders' time at any size (both
 #: scale with the pixels), and the child renders on into the ring's slots meanwhile: with
-#: only 4 slots at 1024², it waited 80 ms in 200 renders; with 8, 6 ms.
+#: only 4 slots at 1024², it waited 75–89 ms in 200 renders; with 8, 5–8 ms.
 FEWEST_SLOTS = 8
-RING_MOST_BYTES = 256 << 20  # but fewer slots than FEWEST_SLOTS, where they take more
+RING_MOST_BYTES = 128 << 20  # the most a ring may take to hold FEWEST_SLOTS
 #: At most this many answers go in one message, while more requests wait: each message
 #: wakes a parent waiting for it, which costs the child about 70 µs (4 % of a 256² render).
 ANSWERS_AT_ONCE = 4

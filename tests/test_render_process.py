@@ -268,9 +268,9 @@ def test_a_render_s_answer_waits_for_others_only_where_the_ring_has_slots_to_spa
         ((256, 256), 64),  # 32 MiB hold 73 images of 448 KiB
         ((512, 512), 18),  # and 18 of 1.75 MiB
         ((1024, 1024), 8),  # 4 of 7 MiB: 8 at the least (56 MiB)
-        ((3000, 3000), 4),  # 8 of 60.1 MiB would pass 256 MiB, which holds 4
-        ((4096, 4096), 2),  # 256 MiB hold 2 of 112 MiB
-        ((8192, 8192), 2),  # and none of 448 MiB: 2 in any case
+        ((1920, 1080), 8),  # 2 of 13.8 MiB: 8 (111 MiB)
+        ((2048, 2048), 4),  # 8 of 28 MiB would pass 128 MiB, which holds 4
+        ((4096, 4096), 2),  # 128 MiB hold 1 of 112 MiB: 2 in any case
     ],
 )
 def test_a_ring_holds_enough_slots_to_carry_the_child_over_a_pause_within_bounds(
