@@ -539,9 +539,7 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
     for name, load, goal, bare_flags in loads:
         if load is not default:
             confirm_same_pixels(load, work)
-        result = paired(load, args.pairs, bare_flags)
-        print_paired(result, goal)
-        table.append(paired_row(f"whole process: {name}", result, goal))
+        table.append(shown(name, paired(load, args.pairs, bare_flags), goal))
     for size in (int(s) for s in args.sizes.split(",") if s):
         load = generated_workload(f"size{size}", size, args.size_renders, work)
         confirm_same_pixels(load, work)
@@ -551,16 +549,13 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
         large = load
         if renders != load.renders:
             large = generated_workload(f"size{size}large", size, renders, work)
-            result = paired(load, args.pairs)
-            print_paired(result, "-")
-            table.append(paired_row(f"whole process: generated, {size}²", result, "-"))
+            table.append(shown(f"generated, {size}²", paired(load, args.pairs), "-"))
         small = generated_workload(f"size{size}small", size, large.renders // 4, work)
         for extra in {large, small} - {load}:
             confirm_same_pixels(extra, work)
         sized = marginal(small, large, args.pairs)
         if large is load:
-            print_paired(sized.large, "-")
-            table.append(paired_row(f"whole process: generated, {size}²", sized.large, "-"))
+            table.append(shown(f"generated, {size}²", sized.large, "-"))
         walls, cpus = sized.ratios(Spread.walls), sized.ratios(Spread.cpus)
         shares = sized.judging_shares()
         print(
@@ -586,10 +581,12 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
     return table
 
 
-def paired_row(name: str, result: Paired, goal: str) -> str:
+def shown(name: str, result: Paired, goal: str) -> str:
+    """``result`` printed, and its row of the whole-process table."""
+    print_paired(result, goal)
     per_pair = f"{min(result.ratios()):.3f}–{max(result.ratios()):.3f}"
     return row(
-        name,
+        f"whole process: {name}",
         result.renders,
         spread(result.check.walls()),
         spread(result.bare.walls()),
