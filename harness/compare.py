@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -78,6 +79,12 @@ class Metrics:
         values = asdict(self)
         values["psnr"] = None if math.isinf(self.psnr) else self.psnr  # JSON has no inf
         return values
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> Metrics:
+        """The metrics :meth:`to_dict` gave (as ``results.json`` holds them)."""
+        psnr = values["psnr"]
+        return cls(**{**values, "psnr": math.inf if psnr is None else psnr})
 
     def summary(self) -> str:
         psnr = "inf" if math.isinf(self.psnr) else f"{self.psnr:.1f}"

@@ -1,45 +1,66 @@
 """GitHub Actions output, written by the CLI itself when it runs in a workflow.
 
+Both are views of a run's results document (``results.json``, as
+:func:`harness.results.run_to_json` writes it and ``harness merge`` merges
+it), so that ``check`` and ``merge`` say the same things the same way:
+
 * ``GITHUB_STEP_SUMMARY`` set: a Markdown summary is appended to that file:
   the counts, and a table of the failures with their metrics and the command
-  that accepts each (``harness accept --from OUT scene/frame``).
-* ``GITHUB_ACTIONS=true``: an ``::error file=…,line=…::`` workflow command per
-  failure, pointing at the scene script's ``SCENE =`` line, so the failure
-  shows on the pull request's diff.
+  that accepts each (``harness accept --from OUT scene/frame``).  A merged
+  run's heading says how many shards it was merged from.
+* ``GITHUB_ACTIONS=true`` and ``annotate``: an ``::error file=…,line=…::``
+  workflow command per failure, pointing at the scene script's ``SCENE =``
+  line, so the failure shows on the pull request's diff.  ``merge`` writes
+  none: each shard's ``check`` annotated its own failures, and GitHub would
+  show every one twice.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import Any
 
-from harness.results import FAILING, CheckResult, FrameResult, RunResult, summary_lines
-from harness.script_lines import declaration_line
+from harness.compare import Metrics
+from harness.labels import record_label
+from harness.results import FAILING, Status, check_summary
+
+Record = Mapping[str, Any]  # a frame's, a check's or a scene's record in results.json
 
 
-def publish(run: RunResult, out: Path | None, environ: Mapping[str, str] = os.environ) -> None:
+def publish(
+    document: Record,
+    out: Path | None,
+    environ: Mapping[str, str] = os.environ,
+    *,
+    annotate: bool = True,
+) -> None:
     """Write the summary and print the annotations that ``environ`` asks for."""
     summary = environ.get("GITHUB_STEP_SUMMARY")
     if summary:
         with open(summary, "a", encoding="utf-8") as stream:
-            stream.write(markdown(run, out))
-    if environ.get("GITHUB_ACTIONS") == "true":
-        for line in error_annotations(run):
+            stream.write(markdown(document, out))
+    if annotate and environ.get("GITHUB_ACTIONS") == "true":
+        for line in error_annotations(document):
             print(line, flush=True)
 
 
-def _failures(run: RunResult) -> list[FrameResult | CheckResult]:
-    results: list[FrameResult | CheckResult] = []
-    for scene in run.scenes:
-        results += [f for f in scene.frames if f.status in FAILING]
-        results += [c for c in scene.checks if c.status in FAILING]
-    return results
+def _failing(scene: Record) -> Iterator[Record]:
+    for record in [*scene["frames"], *scene["checks"]]:
+        if Status(record["status"]) in FAILING:
+            yield record
 
 
-def markdown(run: RunResult, out: Path | None) -> str:
-    lines = [f"## harness {run.command}", "", *summary_lines(run), ""]
-    counts = run.counts()
+def markdown(document: Record, out: Path | None) -> str:
+    """The step summary of ``document``; ``out`` is the folder ``accept --from`` reads."""
+    command = document["command"]
+    shards = document.get("shards")
+    heading = f"## harness {command}"
+    if shards:
+        heading += f", merged from {len(shards)} shards"
+    counts = document["summary"]
+    lines = [heading, "", check_summary(command, counts), ""]
     lines += [
         "| | pass | fail | missing | error | measured |",
         "| --- | ---: | ---: | ---: | ---: | ---: |",
@@ -47,47 +68,52 @@ def markdown(run: RunResult, out: Path | None) -> str:
         "| checks | {pass} | {fail} | | {error} | {measured} |".format(**counts["checks"]),
         "",
     ]
-    errors = [s for s in run.scenes if s.error]
-    for scene in errors:
-        lines.append(f"- **error** `{scene.scene}`: {_cell(scene.error)}")
-    failures = _failures(run)
+    scenes = document["scenes"]
+    for scene in scenes:
+        if scene["error"]:
+            lines.append(f"- **error** `{scene['scene']}`: {_cell(scene['error'])}")
+    failures = [record for scene in scenes for record in _failing(scene)]
     if failures:
         lines += [
             "",
             "| status | what | metrics | why | accept |",
             "| --- | --- | --- | --- | --- |",
         ]
-        for result in failures:
-            metrics = "" if result.metrics is None else result.metrics.summary()
+        for record in failures:
+            measured = record["metrics"]
+            metrics = "" if measured is None else Metrics.from_dict(measured).summary()
             accept = ""
-            if isinstance(result, FrameResult) and result.accept_command:
-                accept = f"`{result.accept_command}`"
-            elif isinstance(result, FrameResult) and out is not None:
-                accept = f"`harness accept --from {out} {result.scene}/{result.frame}`"
-            why = _cell(result.message)
-            lines.append(f"| {result.status} | `{result.label}` | {metrics} | {why} | {accept} |")
+            if record.get("accept_command"):
+                accept = f"`{record['accept_command']}`"
+            elif "frame" in record and out is not None:
+                accept = f"`harness accept --from {out} {record_label(record)}`"
+            why = _cell(record["message"])
+            label = record_label(record)
+            lines.append(f"| {record['status']} | `{label}` | {metrics} | {why} | {accept} |")
     return "\n".join(lines) + "\n\n"
 
 
-def error_annotations(run: RunResult) -> list[str]:
+def error_annotations(document: Record) -> list[str]:
+    """One ``::error`` workflow command per failing frame, check and scene of ``document``."""
     lines = []
-    for scene in run.scenes:
-        where = _location(scene.script)
-        if scene.error:
-            lines.append(f"::error {where}title=harness: {scene.scene}::{_escape(scene.error)}")
-        results: list[FrameResult | CheckResult] = [*scene.frames, *scene.checks]
-        for result in results:
-            if result.status in FAILING and result.message != scene.error:
-                message = f"{result.status.upper()} {result.label}: {result.message}"
-                lines.append(f"::error {where}title=harness: {result.label}::{_escape(message)}")
+    for scene in document["scenes"]:
+        where = _location(scene)
+        if scene["error"]:
+            title = f"harness: {scene['scene']}"
+            lines.append(f"::error {where}title={title}::{_escape(scene['error'])}")
+        for record in _failing(scene):
+            if record["message"] != scene["error"]:
+                label = record_label(record)
+                message = f"{record['status'].upper()} {label}: {record['message']}"
+                lines.append(f"::error {where}title=harness: {label}::{_escape(message)}")
     return lines
 
 
-def _location(script: str) -> str:
+def _location(scene: Record) -> str:
     """``file=scenes/x.py,line=N,`` (N: the ``SCENE =`` line), or nothing without a script."""
-    if not script:
+    if not scene["script"]:
         return ""
-    return f"file={_escape_property(script)},line={declaration_line(script)},"
+    return f"file={_escape_property(scene['script'])},line={scene['line']},"
 
 
 def _cell(text: str) -> str:

@@ -26,6 +26,7 @@ from harness.cross_backend import CrossRasterizerRule
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.explain import Explanation
 from harness.golden import UpdateOutcome
+from harness.labels import check_label, frame_label
 from harness.provenance import Provenance
 from harness.scene import Expect, ImageRef
 from harness.script_lines import declaration_line
@@ -112,7 +113,7 @@ class FrameResult:
 
     @property
     def label(self) -> str:
-        return f"{self.scene}/{self.frame}"
+        return frame_label(self.scene, self.frame)
 
     def line(self) -> str:
         """One line for a person: status, frame, metrics, why, the evidence and the hint."""
@@ -144,7 +145,7 @@ class CheckResult:
 
     @property
     def label(self) -> str:
-        return f"{self.scene}: {self.first} {self.expect} {self.second}"
+        return check_label(self.scene, self.first, self.expect, self.second)
 
     @property
     def frames(self) -> tuple[str, str]:

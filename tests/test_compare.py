@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from harness.compare import (
+    Metrics,
     Tolerance,
     changed_box,
     classify,
@@ -52,6 +54,13 @@ def test_identical_frames_pass_with_perfect_scores() -> None:
     assert math.isinf(m.psnr)
     assert m.ssim == 1.0
     assert m.to_dict()["psnr"] is None
+
+
+def test_metrics_read_back_from_json_are_the_metrics_written() -> None:
+    a = frame()
+    for other in (frame(), edited(a, color={(10, 10): 90}, depth={(3, 4): 0.5})):
+        metrics = compare(other, a, Tolerance()).metrics
+        assert Metrics.from_dict(json.loads(json.dumps(metrics.to_dict()))) == metrics
 
 
 def test_one_channel_over_threshold_is_a_differing_pixel() -> None:

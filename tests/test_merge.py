@@ -62,6 +62,32 @@ def test_merged_shards_are_the_unsharded_run(
                 assert not isinstance(path, str) or Path(path).is_file(), path
 
 
+def test_the_merged_step_summary_is_the_unsharded_runs_and_annotates_nothing_again(
+    failing: Project, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    root = failing.root
+    monkeypatch.setenv("GITHUB_ACTIONS", "true")
+    summaries, annotations = {}, {}
+    for out, extra in (("whole", ()), ("one", ("--shard", "1/2")), ("two", ("--shard", "2/2"))):
+        summaries[out] = root / f"{out}.md"
+        monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summaries[out]))
+        check(failing, out, *extra)
+        printed = capsys.readouterr().out.splitlines()
+        annotations[out] = sorted(line for line in printed if line.startswith("::error"))
+    assert len(annotations["whole"]) == 4  # a changed frame, two missing, a failing script
+    assert sorted(annotations["one"] + annotations["two"]) == annotations["whole"]
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(root / "merged.md"))
+    main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "whole2")])
+    assert "::error" not in capsys.readouterr().out  # the shards' checks annotated
+    heading, rest = (root / "merged.md").read_text().split("\n", 1)
+    assert heading == "## harness check, merged from 2 shards"
+    whole = summaries["whole"].read_text().replace(str(root / "whole"), str(root / "whole2"))
+    assert whole == f"## harness check\n{rest}"
+    assert "harness accept --from" in rest
+    for shard in ("one", "two"):
+        assert summaries[shard].read_text() != summaries["whole"].read_text()
+
+
 def test_shards_checked_against_different_goldens_are_refused(
     failing: Project, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -105,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
     for line in summary_lines(result):
         print(line)
     print(f"results: {results_path}")
-    print(f"report: {build_report([read_results(args.out)], args.out)}")
-    publish(result, args.out)
+    results = read_results(args.out)
+    print(f"report: {build_report([results], args.out)}")
+    publish(results.document, args.out)
     return result.exit_code

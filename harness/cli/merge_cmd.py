@@ -24,6 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from harness.evidence import EvidenceFolder
+    from harness.github import publish
     from harness.merge import copy_evidence, merge, summary, write_merged
     from harness.report import build_report, read_results
 
@@ -39,5 +40,6 @@ def run(args: argparse.Namespace) -> int:
     print(summary(document))
     print(f"merged {len(args.folders)} folders, {copied} evidence files: {path}")
     print(f"report: {page}")
+    publish(document, args.out, annotate=False)  # each shard's check annotated its own
     exit_code: int = document["exit_code"]
     return exit_code

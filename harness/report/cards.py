@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import UsageError
+from harness.labels import record_label
 from harness.report.explanations import ExplanationView, explanation_view
 from harness.report.metric_rows import MetricRow, metric_rows
 from harness.report.panes import Images, Link, Picture, images_for
@@ -109,9 +110,9 @@ def _keys(document: dict[str, Any]) -> Iterable[tuple[str, str]]:
         if scene.get("error"):
             yield "scene", str(scene.get("scene", ""))
         for frame in scene.get("frames", []):
-            yield "frame", f"{frame['scene']}/{frame['frame']}"
+            yield "frame", record_label(frame)
         for check in scene.get("checks", []):
-            yield "check", f"{check['scene']}: {_check_name(check)}"
+            yield "check", record_label(check)
 
 
 def _check_name(record: dict[str, Any]) -> str:
