@@ -19,7 +19,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -83,8 +83,8 @@ class Metrics:
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> Metrics:
         """The metrics :meth:`to_dict` gave (as ``results.json`` holds them)."""
-        psnr = values["psnr"]
-        return cls(**{**values, "psnr": math.inf if psnr is None else psnr})
+        known = {item.name: values[item.name] for item in fields(cls)}
+        return cls(**{**known, "psnr": math.inf if known["psnr"] is None else known["psnr"]})
 
     def summary(self) -> str:
         psnr = "inf" if math.isinf(self.psnr) else f"{self.psnr:.1f}"

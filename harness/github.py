@@ -24,7 +24,7 @@ from typing import Any
 
 from harness.compare import Metrics
 from harness.labels import record_label
-from harness.results import FAILING, Status, check_summary
+from harness.results import FAILING, check_summary
 
 Record = Mapping[str, Any]  # a frame's, a check's or a scene's record in results.json
 
@@ -48,7 +48,7 @@ def publish(
 
 def _failing(scene: Record) -> Iterator[Record]:
     for record in [*scene["frames"], *scene["checks"]]:
-        if Status(record["status"]) in FAILING:
+        if record["status"] in FAILING:  # a Status is its string
             yield record
 
 
@@ -58,14 +58,14 @@ def markdown(document: Record, out: Path | None) -> str:
     shards = document.get("shards")
     heading = f"## harness {command}"
     if shards:
-        heading += f", merged from {len(shards)} shards"
+        heading += f", merged from {len(shards)} shard{'s' if len(shards) > 1 else ''}"
     counts = document["summary"]
     lines = [heading, "", check_summary(command, counts), ""]
     lines += [
-        "| | pass | fail | missing | error | measured |",
-        "| --- | ---: | ---: | ---: | ---: | ---: |",
-        "| frames | {pass} | {fail} | {missing} | {error} | |".format(**counts["frames"]),
-        "| checks | {pass} | {fail} | | {error} | {measured} |".format(**counts["checks"]),
+        "| | pass | fail | flaky | missing | error | measured |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| frames | {pass} | {fail} | {flaky} | {missing} | {error} | |".format(**counts["frames"]),
+        "| checks | {pass} | {fail} | | | {error} | {measured} |".format(**counts["checks"]),
         "",
     ]
     scenes = document["scenes"]
