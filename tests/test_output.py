@@ -105,7 +105,7 @@ def test_in_github_actions_a_summary_and_annotations_are_written(
     assert annotations[0].startswith(f"::error {where},title=harness: tiny/a040::FAIL tiny/a040: ")
     assert len(annotations) == 2
     text = summary.read_text()
-    assert "| frames | 11 | 1 | 1 | 0 | |" in text
+    assert "| frames | 11 | 1 | 0 | 1 | 0 | |" in text
     accept = f"harness accept --from {regressed.out} tiny/a040 --golden {regressed.golden}"
     assert f"`{accept}`" in text
     assert "| fail | `tiny/a040` | differing=" in text
