@@ -80,15 +80,15 @@ def markdown(document: Record, out: Path | None) -> str:
             "| --- | --- | --- | --- | --- |",
         ]
         for record in failures:
+            label = record_label(record)
             measured = record["metrics"]
             metrics = "" if measured is None else Metrics.from_dict(measured).summary()
             accept = ""
             if record.get("accept_command"):
                 accept = f"`{record['accept_command']}`"
             elif "frame" in record and out is not None:
-                accept = f"`harness accept --from {out} {record_label(record)}`"
+                accept = f"`harness accept --from {out} {label}`"
             why = _cell(record["message"])
-            label = record_label(record)
             lines.append(f"| {record['status']} | `{label}` | {metrics} | {why} | {accept} |")
     return "\n".join(lines) + "\n\n"
 

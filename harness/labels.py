@@ -12,8 +12,13 @@ def frame_label(scene: str, frame: str) -> str:
     return f"{scene}/{frame}"
 
 
+def check_name(first: object, expect: object, second: object) -> str:
+    """A check within its scene: ``a:quaternion agree a:matrix``."""
+    return f"{first} {expect} {second}"
+
+
 def check_label(scene: str, first: object, expect: object, second: object) -> str:
-    return f"{scene}: {first} {expect} {second}"
+    return f"{scene}: {check_name(first, expect, second)}"
 
 
 def record_label(record: Mapping[str, Any]) -> str:

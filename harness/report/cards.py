@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import UsageError
-from harness.labels import record_label
+from harness.labels import check_name, record_label
 from harness.report.explanations import ExplanationView, explanation_view
 from harness.report.metric_rows import MetricRow, metric_rows
 from harness.report.panes import Images, Link, Picture, images_for
@@ -113,10 +113,6 @@ def _keys(document: dict[str, Any]) -> Iterable[tuple[str, str]]:
             yield "frame", record_label(frame)
         for check in scene.get("checks", []):
             yield "check", record_label(check)
-
-
-def _check_name(record: dict[str, Any]) -> str:
-    return f"{record['first']} {record['expect']} {record['second']}"
 
 
 def _counts(cards: list[Card]) -> tuple[tuple[str, tuple[tuple[str, int], ...]], ...]:
@@ -227,7 +223,7 @@ def _check_card(origin: _Origin, record: dict[str, Any], link: Link, picture: Pi
     file = origin.file
     scene, status = str(record["scene"]), str(record["status"])
     first, second, expect = str(record["first"]), str(record["second"]), str(record["expect"])
-    name = _check_name(record)
+    name = check_name(first, expect, second)
     gap = record.get("rotation_gap_deg")
     card = Card(
         id=_id("check", scene, first, expect, second),
