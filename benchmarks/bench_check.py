@@ -42,6 +42,15 @@ and taking medians; min, median and max are printed.  Sections:
            goldens made there by ``harness update``; like the default
            suite, one image in twenty is fully compared (a ``measure``
            check) and the rest agree bit for bit.
+``cores``  The marginal figure of ``whole`` again, at every size, with
+           llvmpipe rasterising on one thread in both commands
+           (``LP_NUM_THREADS=1``, which check's render process inherits), so
+           that the render keeps one of the machine's cores busy at every
+           size, as it does of itself at 256², and the judging can have
+           another: the judging's cost in wall time where it does not share
+           llvmpipe's cores.  On a 2-core machine, llvmpipe's own threads take
+           both cores at 1024², and there the ``whole`` figure adds to the
+           judging's cost what it takes from them.
 ``first``  Time to the first result: ``check`` of a one-frame scene (four
            renders), whole process, against the bare script rendering the
            same four images.  It bounds the time from process start to the
@@ -92,7 +101,7 @@ from harness.types import FloatArray
 
 ROOT = Path(__file__).resolve().parent.parent
 BARE_SCRIPT = ROOT / "benchmarks" / "bare_render.py"
-SECTIONS = ("whole", "first", "list", "inproc", "memory")
+SECTIONS = ("whole", "cores", "first", "list", "inproc", "memory")
 ENVIRONMENT = {**os.environ, "PYTHONPATH": str(ROOT), "PYOPENGL_PLATFORM": "osmesa"}
 
 
@@ -223,6 +232,9 @@ def workload(label: str, scenes: Path, golden: Path, work: Path) -> Workload:
 
 def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
     """The bare script's first ``limit`` images are bit for bit the harness renderer's."""
+    if load in _CONFIRMED:
+        return
+    _CONFIRMED.add(load)
     data = np.load(load.poses)
     first = work / f"{load.label}.first.npz"
     np.savez(first, **{name: data[name][:limit] for name in ("poses", "pivots", "sizes")})
@@ -403,13 +415,20 @@ SCENE = Scene(
 
 def generated_workload(label: str, size: int, renders: int, work: Path) -> Workload:
     """A scene of ``renders`` / 4 Pose frames at ``size``², goldens made by ``harness update``."""
+    if label in _WORKLOADS:
+        raise ValueError(f"{label}: generated already")
     scenes, golden = work / f"{label}.scenes", work / f"{label}.golden"
     scenes.mkdir()
     frames = max(1, renders // 4)  # a Pose renders four representations
     script = SCENE_SCRIPT.format(name=label, size=size, frames=frames)
     (scenes / f"{label}.py").write_text(script)
     run_process(harness_argv("update", "--scenes", str(scenes), "--golden", str(golden)))
-    return workload(label, scenes, golden, work)
+    made = _WORKLOADS[label] = workload(label, scenes, golden, work)
+    return made
+
+
+_WORKLOADS: dict[str, Workload] = {}  # generated this run, by label
+_CONFIRMED: set[Workload] = set()  # shown to be rendered bit for bit by the bare script
 
 
 # ---------------------------------------------------------------- in process
@@ -543,41 +562,84 @@ def whole_process(args: argparse.Namespace, work: Path) -> list[str]:
     for size in (int(s) for s in args.sizes.split(",") if s):
         load = generated_workload(f"size{size}", size, args.size_renders, work)
         confirm_same_pixels(load, work)
-        # the marginal renders take about as long at every size: twice as many at half the
-        # side (a render's time grows more slowly than its pixels)
-        renders = args.size_renders * max(1, 1024 // size)
-        large = load
-        if renders != load.renders:
-            large = generated_workload(f"size{size}large", size, renders, work)
+        large, small = marginal_workloads(args, work, size)
+        if large is not load:
             table.append(shown(f"generated, {size}²", paired(load, args.pairs), "-"))
-        small = generated_workload(f"size{size}small", size, large.renders // 4, work)
-        for extra in {large, small} - {load}:
-            confirm_same_pixels(extra, work)
         sized = marginal(small, large, args.pairs)
         if large is load:
             table.append(shown(f"generated, {size}²", sized.large, "-"))
-        walls, cpus = sized.ratios(Spread.walls), sized.ratios(Spread.cpus)
-        shares = sized.judging_shares()
-        print(
-            f"    marginal, {size}², {small.renders} → {large.renders} renders: wall "
-            f"{sized.ratio(Spread.walls):.3f} (medians; per round {spread(walls, 3)}); "
-            f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)}); in check, "
-            f"judging CPU / rendering CPU {sized.judging_share():.3f} "
-            f"(per round {spread(shares, 3)})"
-        )
-        table.append(
-            row(
-                f"whole process: generated, {size}², marginal: renders {small.renders + 1}–"
-                f"{large.renders} (in check: judging CPU {sized.judging_share():.2f}× "
-                f"rendering CPU, {min(shares):.2f}–{max(shares):.2f})",
-                large.renders - small.renders,
-                "-",
-                "-",
-                f"**{sized.ratio(Spread.walls):.3f}** ({min(walls):.3f}–{max(walls):.3f})",
-                f"{sized.ratio(Spread.cpus):.3f} ({min(cpus):.3f}–{max(cpus):.3f})",
-                "-",
-            )
-        )
+        table.append(marginal_row(f"generated, {size}²", sized))
+    return table
+
+
+def marginal_workloads(
+    args: argparse.Namespace, work: Path, size: int
+) -> tuple[Workload, Workload]:
+    """The large and small generated workloads of the marginal figure at ``size``, made
+    once a run (the large one is the ``--size-renders`` scene at 1024²)."""
+    made = _MARGINAL_WORKLOADS.get(size)
+    if made is None:
+        # the marginal renders take about as long at every size: twice as many at half the
+        # side (a render's time grows more slowly than its pixels)
+        renders = args.size_renders * max(1, 1024 // size)
+        label = f"size{size}" if renders == args.size_renders else f"size{size}large"
+        large = _WORKLOADS.get(label) or generated_workload(label, size, renders, work)
+        small = generated_workload(f"size{size}small", size, large.renders // 4, work)
+        for load in (large, small):
+            confirm_same_pixels(load, work)
+        made = _MARGINAL_WORKLOADS[size] = (large, small)
+    return made
+
+
+_MARGINAL_WORKLOADS: dict[int, tuple[Workload, Workload]] = {}
+
+
+def marginal_row(name: str, sized: Marginal) -> str:
+    """``sized`` printed, and its row of the whole-process table."""
+    large, small = sized.large, sized.small
+    walls, cpus = sized.ratios(Spread.walls), sized.ratios(Spread.cpus)
+    shares = sized.judging_shares()
+    print(
+        f"    marginal, {name}, {small.renders} → {large.renders} renders: wall "
+        f"{sized.ratio(Spread.walls):.3f} (medians; per round {spread(walls, 3)}); "
+        f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)}); in check, "
+        f"judging CPU / rendering CPU {sized.judging_share():.3f} "
+        f"(per round {spread(shares, 3)})"
+    )
+    return row(
+        f"whole process: {name}, marginal: renders {small.renders + 1}–"
+        f"{large.renders} (in check: judging CPU {sized.judging_share():.2f}× "
+        f"rendering CPU, {min(shares):.2f}–{max(shares):.2f})",
+        large.renders - small.renders,
+        "-",
+        "-",
+        f"**{sized.ratio(Spread.walls):.3f}** ({min(walls):.3f}–{max(walls):.3f})",
+        f"{sized.ratio(Spread.cpus):.3f} ({min(cpus):.3f}–{max(cpus):.3f})",
+        "-",
+    )
+
+
+#: llvmpipe's rasteriser threads in both commands of the ``cores`` section: one, so that
+#: the render keeps one core busy at every size (as it does of itself at 256²).
+ONE_RASTER_THREAD = {"LP_NUM_THREADS": "1"}
+
+
+def one_raster_thread(args: argparse.Namespace, work: Path) -> list[str]:
+    print(
+        "marginal, check against bare_render.py, both with llvmpipe on one thread "
+        f"({' '.join(f'{k}={v}' for k, v in ONE_RASTER_THREAD.items())}):"
+    )
+    table = []
+    saved = dict(ENVIRONMENT)
+    try:
+        ENVIRONMENT.update(ONE_RASTER_THREAD)  # check's render process inherits it
+        for size in (int(s) for s in args.sizes.split(",") if s):
+            large, small = marginal_workloads(args, work, size)
+            name = f"generated, {size}², one raster thread"
+            table.append(marginal_row(name, marginal(small, large, args.pairs)))
+    finally:
+        ENVIRONMENT.clear()
+        ENVIRONMENT.update(saved)
     return table
 
 
@@ -638,6 +700,8 @@ def main() -> None:
         ENVIRONMENT["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
         if "whole" in args.only:
             table += whole_process(args, work)
+        if "cores" in args.only:
+            table += one_raster_thread(args, work)
         if "first" in args.only:
             table += first_result(args, work)
         if "list" in args.only:
