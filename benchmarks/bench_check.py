@@ -42,15 +42,23 @@ and taking medians; min, median and max are printed.  Sections:
            goldens made there by ``harness update``; like the default
            suite, one image in twenty is fully compared (a ``measure``
            check) and the rest agree bit for bit.
-``cores``  The marginal figure of ``whole`` again, at every size, with
-           llvmpipe rasterising on one thread in both commands
+``cores``  The marginal figure of ``whole`` again, at every size, twice in
+           the same rounds: with llvmpipe's own threads (a thread a core),
+           and with llvmpipe rasterising on one thread in both commands
            (``LP_NUM_THREADS=1``, which check's render process inherits), so
            that the render keeps one of the machine's cores busy at every
            size, as it does of itself at 256², and the judging can have
            another: the judging's cost in wall time where it does not share
-           llvmpipe's cores.  On a 2-core machine, llvmpipe's own threads take
-           both cores at 1024², and there the ``whole`` figure adds to the
-           judging's cost what it takes from them.
+           llvmpipe's cores.  On a 2-core machine, a 1024² render with
+           llvmpipe's own threads keeps about 1.4 cores busy (both while it
+           rasterises), and there the marginal figure adds to the judging's
+           cost what it takes from llvmpipe's threads.  Each row also gives
+           check's extra wall time a render, (check's difference − the bare
+           script's) / the renders between the two scenes, and the bare
+           script's time a render: a ratio alone shrinks as the render it
+           divides by grows.  Both sections remove ``LP_NUM_THREADS`` from
+           the environment they were given, so that "llvmpipe's own
+           threads" are its default.
 ``first``  Time to the first result: ``check`` of a one-frame scene (four
            renders), whole process, against the bare script rendering the
            same four images.  It bounds the time from process start to the
@@ -83,7 +91,7 @@ import sys
 import tempfile
 import time
 import tracemalloc
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -142,11 +150,13 @@ def spread(values: Sequence[float], digits: int = 2) -> str:
 # ---------------------------------------------------------------- processes
 
 
-def run_process(argv: list[str]) -> Timing:
-    """Run ``argv`` to completion; its wall time and the CPU time of it and its threads."""
+def run_process(argv: list[str], environment: Mapping[str, str] | None = None) -> Timing:
+    """Run ``argv`` to completion (in :data:`ENVIRONMENT`, with ``environment`` over it);
+    its wall time and the CPU time of it and its threads."""
+    env = {**ENVIRONMENT, **(environment or {})}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run(argv, cwd=ROOT, env=ENVIRONMENT, capture_output=True, text=True)
+    done = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -232,9 +242,8 @@ def workload(label: str, scenes: Path, golden: Path, work: Path) -> Workload:
 
 def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
     """The bare script's first ``limit`` images are bit for bit the harness renderer's."""
-    if load in _CONFIRMED:
+    if _CONFIRMED.get(load, 0) >= limit:
         return
-    _CONFIRMED.add(load)
     data = np.load(load.poses)
     first = work / f"{load.label}.first.npz"
     np.savez(first, **{name: data[name][:limit] for name in ("poses", "pivots", "sizes")})
@@ -259,6 +268,7 @@ def confirm_same_pixels(load: Workload, work: Path, limit: int = 64) -> None:
                 f"{load.label}: bare_render.py {' '.join(flags)} renders other pixels "
                 "than the harness"
             )
+    _CONFIRMED[load] = limit
 
 
 @dataclass(frozen=True)
@@ -313,6 +323,20 @@ class Marginal:
         """The same of the medians."""
         return of_medians(*self._check_and_bare(of))
 
+    def extra_per_render(self) -> float:
+        """Check's extra wall time a render between the two workloads, of the medians."""
+        large, small = self.large, self.small
+        a, b, c, d = (
+            statistics.median(s.walls()) for s in (large.check, small.check, large.bare, small.bare)
+        )
+        return ((a - b) - (c - d)) / (large.renders - small.renders)
+
+    def bare_per_render(self) -> float:
+        """The bare script's wall time a render between the two workloads, of the medians."""
+        large, small = self.large.bare, self.small.bare
+        renders = self.large.renders - self.small.renders
+        return (statistics.median(large.walls()) - statistics.median(small.walls())) / renders
+
     def judging_shares(self) -> list[float]:
         """Round by round, within check alone: the judging's CPU time for the renders
         between the two workloads, against its render process's for them."""
@@ -355,25 +379,39 @@ def of_medians(
 def marginal(small: Workload, large: Workload, pairs: int) -> Marginal:
     """Both workloads, check and bare, in turn, ``pairs`` rounds (see the module's
     docstring)."""
-    result = Marginal(
-        Paired(small.label, small.renders, Spread(), Spread()),
-        Paired(large.label, large.renders, Spread(), Spread()),
-    )
-    runs = [
-        (result.large.check, reporting_own_cpu(large.check_argv())),
-        (result.large.bare, large.bare_argv(*LIKE_FOR_LIKE)),
-        (result.small.check, reporting_own_cpu(small.check_argv())),
-        (result.small.bare, small.bare_argv(*LIKE_FOR_LIKE)),
-    ]
-    for _, argv in runs:  # warm: page cache, compiled scene scripts
-        run_process(argv)
+    (result,) = marginals(small, large, pairs, [{}])
+    return result
+
+
+def marginals(
+    small: Workload, large: Workload, pairs: int, environments: Sequence[Mapping[str, str]]
+) -> list[Marginal]:
+    """:func:`marginal` in each of ``environments`` (over :data:`ENVIRONMENT`), all timed
+    in the same rounds: each round runs every environment's four commands in turn, the
+    order reversed every other round."""
+    results, runs = [], []
+    for environment in environments:
+        result = Marginal(
+            Paired(small.label, small.renders, Spread(), Spread()),
+            Paired(large.label, large.renders, Spread(), Spread()),
+        )
+        results.append(result)
+        runs += [
+            (result.large.check, reporting_own_cpu(large.check_argv()), environment),
+            (result.large.bare, large.bare_argv(*LIKE_FOR_LIKE), environment),
+            (result.small.check, reporting_own_cpu(small.check_argv()), environment),
+            (result.small.bare, small.bare_argv(*LIKE_FOR_LIKE), environment),
+        ]
+    checks = {id(r.large.check) for r in results} | {id(r.small.check) for r in results}
+    for _, argv, environment in runs:  # warm: page cache, compiled scene scripts
+        run_process(argv, environment)
     for i in range(pairs):
-        for into, argv in runs if i % 2 == 0 else runs[::-1]:
-            timing = run_process(argv)
-            if (into is result.large.check or into is result.small.check) and timing.own is None:
+        for into, argv, environment in runs if i % 2 == 0 else runs[::-1]:
+            timing = run_process(argv, environment)
+            if id(into) in checks and timing.own is None:
                 raise SystemExit(f"{' '.join(argv[3:])}: reported no {OWN_CPU.strip()} line")
             into.timings.append(timing)
-    return result
+    return results
 
 
 def print_paired(result: Paired, goal: str) -> None:
@@ -428,7 +466,9 @@ def generated_workload(label: str, size: int, renders: int, work: Path) -> Workl
 
 
 _WORKLOADS: dict[str, Workload] = {}  # generated this run, by label
-_CONFIRMED: set[Workload] = set()  # shown to be rendered bit for bit by the bare script
+#: The workloads whose first images (how many) the bare script was shown to render bit
+#: for bit as the harness does.
+_CONFIRMED: dict[Workload, int] = {}
 
 
 # ---------------------------------------------------------------- in process
@@ -604,12 +644,16 @@ def marginal_row(name: str, sized: Marginal) -> str:
         f"{sized.ratio(Spread.walls):.3f} (medians; per round {spread(walls, 3)}); "
         f"cpu {sized.ratio(Spread.cpus):.3f} (per round {spread(cpus, 3)}); in check, "
         f"judging CPU / rendering CPU {sized.judging_share():.3f} "
-        f"(per round {spread(shares, 3)})"
+        f"(per round {spread(shares, 3)}); check's extra wall time "
+        f"{sized.extra_per_render() * 1e3:.2f} ms a render, bare "
+        f"{sized.bare_per_render() * 1e3:.2f} ms a render"
     )
     return row(
         f"whole process: {name}, marginal: renders {small.renders + 1}–"
         f"{large.renders} (in check: judging CPU {sized.judging_share():.2f}× "
-        f"rendering CPU, {min(shares):.2f}–{max(shares):.2f})",
+        f"rendering CPU, {min(shares):.2f}–{max(shares):.2f}; extra wall "
+        f"{sized.extra_per_render() * 1e3:.2f} ms a render, bare "
+        f"{sized.bare_per_render() * 1e3:.2f} ms)",
         large.renders - small.renders,
         "-",
         "-",
@@ -625,21 +669,16 @@ ONE_RASTER_THREAD = {"LP_NUM_THREADS": "1"}
 
 
 def one_raster_thread(args: argparse.Namespace, work: Path) -> list[str]:
-    print(
-        "marginal, check against bare_render.py, both with llvmpipe on one thread "
-        f"({' '.join(f'{k}={v}' for k, v in ONE_RASTER_THREAD.items())}):"
-    )
-    table = []
-    saved = dict(ENVIRONMENT)
-    try:
-        ENVIRONMENT.update(ONE_RASTER_THREAD)  # check's render process inherits it
-        for size in (int(s) for s in args.sizes.split(",") if s):
-            large, small = marginal_workloads(args, work, size)
-            name = f"generated, {size}², one raster thread"
-            table.append(marginal_row(name, marginal(small, large, args.pairs)))
-    finally:
-        ENVIRONMENT.clear()
-        ENVIRONMENT.update(saved)
+    """The ``cores`` section: the marginal figure with llvmpipe's own threads and with
+    :data:`ONE_RASTER_THREAD`, in the same rounds, at every size."""
+    setting = " ".join(f"{k}={v}" for k, v in ONE_RASTER_THREAD.items())
+    print(f"marginal, check against bare_render.py, llvmpipe's threads and {setting}:")
+    table: list[str] = []
+    for size in (int(s) for s in args.sizes.split(",") if s):
+        large, small = marginal_workloads(args, work, size)
+        threads, one = marginals(small, large, args.pairs, [{}, ONE_RASTER_THREAD])
+        table.append(marginal_row(f"generated, {size}², llvmpipe's threads", threads))
+        table.append(marginal_row(f"generated, {size}², one raster thread", one))
     return table
 
 
@@ -697,6 +736,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as scratch:
         work = Path(scratch)
         ENVIRONMENT.pop("PYTHONDONTWRITEBYTECODE", None)
+        ENVIRONMENT.pop("LP_NUM_THREADS", None)  # llvmpipe's own threads, unless set here
         ENVIRONMENT["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
         if "whole" in args.only:
             table += whole_process(args, work)
