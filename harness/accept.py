@@ -20,7 +20,6 @@ without rendering again elsewhere.  The rules, in the order they are applied:
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +35,8 @@ from harness.image_files import read_exr, read_png
 from harness.lock import command_line, golden_lock
 from harness.names import check_name
 from harness.provenance import Provenance
-from harness.results import SCHEMA_VERSION, FrameResult, RunResult, SceneResult, Status
+from harness.results import FrameResult, RunResult, SceneResult, Status
+from harness.results_schema import read_results_document
 from harness.runner import against_old_golden
 from harness.selection import Selection
 
@@ -104,13 +104,8 @@ def read_results(folder: Path) -> dict[str, Any]:
     path = folder / RESULTS
     if not path.is_file():
         raise UsageError(f"--from {folder}: no {RESULTS}; pass the --out folder of a check run")
-    try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise UsageError(f"{path}: cannot be read: {exc}") from None
-    if not isinstance(document, dict) or document.get("schema") != SCHEMA_VERSION:
-        raise UsageError(f"{path}: not a results file of schema {SCHEMA_VERSION}")
-    if document.get("command") != "check" or not isinstance(document.get("provenance"), dict):
+    document = read_results_document(path)
+    if document["command"] != "check" or document["provenance"] is None:
         raise UsageError(f"{path}: not the results of a check run that rendered")
     return document
 

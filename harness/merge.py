@@ -51,18 +51,21 @@ class ShardRun:
 
 
 def read_shard(folder: Path, command: str = "check") -> ShardRun:
-    """``folder``'s results, which must be those of ``command``."""
+    """``folder``'s results (:func:`~harness.results_schema.read_results_document`), which
+    must be those of ``command``."""
+    from harness.results_schema import ResultsInvalid, read_results_document
+
     path = folder / RESULTS
-    try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not path.exists():
         hint = f"is {folder} the --out folder of a {command}?"
-        raise MergeError(f"{path}: not found; {hint}") from None
-    except (OSError, ValueError) as exc:
-        raise MergeError(f"{path}: cannot be read as JSON: {exc}") from None
-    if not isinstance(document, dict) or document.get("command") != command:
+        raise MergeError(f"{path}: not found; {hint}")
+    try:
+        document = read_results_document(path)
+    except ResultsInvalid as exc:
+        raise MergeError(str(exc)) from None
+    if document["command"] != command:
         raise MergeError(f"{path}: not the results of harness {command}")
-    if not isinstance(document.get("work"), dict):
+    if document.get("work") is None:
         raise MergeError(f"{path}: records no work (written by an older harness?)")
     return ShardRun(folder=folder, document=document)
 
@@ -94,6 +97,7 @@ def merge(
             raise MergeError(
                 f"{shard.label} and {first.label} were checked against different goldens"
             )
+    _only_planned_frames(shards, first.work["plan"])
     owner: dict[str, ShardRun] = {}
     for shard in shards:
         for key in [*shard.work["units"], *(f"script {n}" for n in shard.work["failures"])]:
@@ -151,6 +155,21 @@ def merge(
             for s in shards
         ],
     }
+
+
+def _only_planned_frames(shards: Sequence[ShardRun], plan: list[dict[str, Any]]) -> None:
+    """Every frame a shard judged, or compared in a check, is one the plan holds."""
+    planned = {scene["scene"]: set(scene["frames"]) for scene in plan}
+    for shard in shards:
+        for scene in shard.document["scenes"]:
+            named = [frame["frame"] for frame in scene["frames"]] + [
+                check[side].partition(":")[0]
+                for check in scene["checks"]
+                for side in ("first", "second")
+            ]
+            stray = [name for name in named if name not in planned.get(scene["scene"], ())]
+            if stray:
+                raise MergeError(f"{shard.label}: {scene['scene']}/{stray[0]} is not in its plan")
 
 
 def _merge_scene(planned: dict[str, Any], parts: list[dict[str, Any]]) -> dict[str, Any]:

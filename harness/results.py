@@ -380,6 +380,10 @@ def run_to_json(run: RunResult) -> dict[str, Any]:
     }
 
 
-def write_results(run: RunResult, path: Path) -> None:
-    """Write ``results.json`` atomically."""
-    write_text_atomically(path, json.dumps(run_to_json(run), indent=2) + "\n")
+def write_results(run: RunResult, path: Path) -> dict[str, Any]:
+    """Write ``results.json`` atomically; the document as the file holds it (what reading
+    it back would give, without reading it back)."""
+    text = json.dumps(run_to_json(run), indent=2) + "\n"
+    write_text_atomically(path, text)
+    document: dict[str, Any] = json.loads(text)
+    return document

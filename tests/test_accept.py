@@ -213,11 +213,14 @@ def test_bad_sources_and_selections_are_one_line_usage_errors(
     results_path.write_text(json.dumps(results))
     status, _, err = run(capsys, *accept(project=project))
     assert status == 2
-    assert "results.json: malformed record (KeyError('status'))" in err
+    assert err == (
+        f"harness accept: {results_path}: not a results file this harness can read "
+        "(scenes[0].frames[1].status: missing)\n"
+    )
     results_path.write_text("{")
     status, _, err = run(capsys, *accept(project=project))
     assert status == 2
-    assert "results.json: cannot be read" in err
+    assert f"{results_path}: not a results file (invalid JSON: " in err
     assert len(err.strip().splitlines()) == 1
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -116,3 +117,41 @@ def test_overlapping_or_missing_shards_are_refused(
     assert "both checked" in capsys.readouterr().err
     assert main(["merge", str(root / "nothing"), "--out", str(root / "m")]) == 2
     assert "results.json: not found" in capsys.readouterr().err
+
+
+def test_a_shard_whose_results_are_out_of_shape_is_refused_naming_it(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    check(failing, "one", "--shard", "1/2")
+    check(failing, "two", "--shard", "2/2")
+    path = root / "one" / "results.json"
+    document: Any = results(root / "one")
+    index = next(i for i, scene in enumerate(document["scenes"]) if scene["frames"])
+    del document["scenes"][index]["frames"][0]["evidence"]
+    path.write_text(json.dumps(document))
+    capsys.readouterr()
+    assert main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "m")]) == 2
+    assert capsys.readouterr().err == (
+        f"harness merge: {path}: not a results file this harness can read "
+        f"(scenes[{index}].frames[0].evidence: missing)\n"
+    )
+    assert not (root / "m").exists()
+
+
+def test_a_shard_that_judged_a_frame_outside_its_plan_is_refused(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    check(failing, "one", "--shard", "1/2")
+    check(failing, "two", "--shard", "2/2")
+    document: Any = results(root / "two")
+    scene = next(scene for scene in document["scenes"] if scene["frames"])
+    scene["frames"][0]["frame"] = "stray"
+    (root / "two" / "results.json").write_text(json.dumps(document))
+    capsys.readouterr()
+    assert main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "m")]) == 2
+    assert capsys.readouterr().err == (
+        f"harness merge: {root / 'two'} (shard 2/2): {scene['scene']}/stray is not in its plan\n"
+    )
+    assert not (root / "m").exists()

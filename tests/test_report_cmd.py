@@ -84,7 +84,14 @@ def test_the_same_frame_in_two_inputs_is_one_usage_line(
     [
         (None, "no such results file"),
         ("{not json", "not a results file (invalid JSON"),
-        (json.dumps({"schema": 1}), "not a results file (no list of scenes)"),
+        (
+            json.dumps({"schema": 1}),
+            "not a results file this harness can read (command: missing)",
+        ),
+        (
+            json.dumps({"schema": 1, "command": "check", "exit_code": 0, "provenance": None}),
+            "not a results file this harness can read (scenes: missing)",
+        ),
         (json.dumps({"schema": 99, "scenes": []}), "results schema 99 is not supported"),
     ],
 )

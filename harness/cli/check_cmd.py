@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.evidence import EvidenceFolder
     from harness.github import publish
     from harness.junit import write_junit
-    from harness.report import build_report, read_results
+    from harness.report import ResultsFile, build_report
     from harness.results import summary_lines, write_results
 
     if process is not None:
@@ -98,14 +98,13 @@ def run(args: argparse.Namespace) -> int:
     if process is not None and args.whole_process:  # nothing renders after the run: the
         process.close(wait=False)  # child's exit overlaps what follows; end_process reaps it
     results_path = args.out / "results.json"
-    write_results(result, results_path)
+    written = ResultsFile(path=results_path, document=write_results(result, results_path))
     if args.junit is not None:
         write_junit(result, args.junit)
     print_report(result, verbose=args.verbose, quiet=args.quiet)
     for line in summary_lines(result):
         print(line)
     print(f"results: {results_path}")
-    results = read_results(args.out)
-    print(f"report: {build_report([results], args.out)}")
-    publish(results.document, args.out)
+    print(f"report: {build_report([written], args.out)}")
+    publish(written.document, args.out)
     return result.exit_code

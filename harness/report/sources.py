@@ -1,7 +1,8 @@
 """The results files a report is built from, and where their evidence files are now.
 
 A report reads only ``results.json`` documents (schema 1, see
-:func:`harness.results.run_to_json`) and the files they name.  Paths in a
+:func:`harness.results.run_to_json`, of the shape
+:mod:`harness.results_schema` declares) and the files they name.  Paths in a
 document are as ``check`` was given them, relative to wherever it ran; the
 report looks for each file first in the results file's own folder (so a
 downloaded CI artifact works wherever it is unpacked), then at the recorded
@@ -10,14 +11,9 @@ path.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-from harness.errors import UsageError
-
-SUPPORTED_SCHEMA = 1
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -44,21 +40,10 @@ class ResultsFile:
 
 
 def read_results(path: Path) -> ResultsFile:
-    """Read a results file, or the ``results.json`` in a folder; one-line errors name the file."""
+    """Read a results file, or the ``results.json`` in a folder; one-line errors name the file
+    (:func:`~harness.results_schema.read_results_document`)."""
+    from harness.results_schema import read_results_document
+
     file = path / "results.json" if path.is_dir() else path
-    try:
-        document = json.loads(file.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise UsageError(f"{file}: no such results file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UsageError(f"{file}: cannot be read: {exc}") from None
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"{file}: not a results file (invalid JSON: {exc})") from None
-    if not isinstance(document, dict) or not isinstance(document.get("scenes"), list):
-        raise UsageError(f"{file}: not a results file (no list of scenes)")
-    if document.get("schema") != SUPPORTED_SCHEMA:
-        raise UsageError(
-            f"{file}: results schema {document.get('schema')!r} is not supported "
-            f"(this harness reads schema {SUPPORTED_SCHEMA})"
-        )
+    document = read_results_document(file)
     return ResultsFile(path=file, document=document)
