@@ -687,19 +687,54 @@ def test_a_passing_check_with_evidence_loads_no_openimageio(
     assert "OpenImageIO" not in loaded
 
 
+def _pixel_hashes(golden: Path) -> dict[str, tuple[str, str]]:
+    """``scene/frame``: the SHA-256 of its colour and depth pixels, as the manifests record."""
+    hashes = {}
+    for manifest in sorted(golden.glob("*/manifest.json")):
+        for frame, entry in json.loads(manifest.read_text())["frames"].items():
+            key = f"{manifest.parent.name}/{frame}"
+            hashes[key] = (entry["color_sha256"], entry["depth_sha256"])
+    return hashes
+
+
+def _provenances(snapshot: dict[str, bytes]) -> dict[str, object]:
+    """Each manifest's provenance in a :meth:`Project.snapshot`."""
+    return {
+        path: json.loads(data)["provenance"]
+        for path, data in snapshot.items()
+        if path.endswith("manifest.json")
+    }
+
+
+def _made_here(capsys: pytest.CaptureFixture[str], project: Project) -> None:
+    """``update`` of the committed goldens copied into ``project``: the same pixels, every
+    frame.  The files record the renderer that wrote them, its CPU too
+    (:mod:`harness.provenance`), so on a machine unlike the one that wrote the committed
+    goldens every frame is rewritten, with the same pixels and this machine's
+    provenance; on one like it, no byte changes."""
+    committed, pixels = project.snapshot(), _pixel_hashes(project.golden)
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 0, out
+    assert _pixel_hashes(project.golden) == pixels
+    if _provenances(project.snapshot()) == _provenances(committed):
+        assert project.snapshot() == committed
+
+
 def test_deleted_goldens_are_recreated_byte_for_byte(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
-    """The committed goldens are reproducible: deleting and updating gives the same bytes."""
+    """Goldens are reproducible: the committed ones pixel for pixel on any machine like
+    the project's, and byte for byte on the same machine (deleting and updating)."""
     project.copy_scene("spin")
-    committed = project.snapshot()
+    _made_here(capsys, project)
+    made = project.snapshot()
     for path in (project.golden / "spin").glob("inside_0[34]*"):
         path.unlink()  # inside_030 and inside_045, colour and depth
     (project.golden / "spin" / "outside_090.depth.exr").unlink()
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
     assert "update: 2 added, 1 changed, 45 unchanged, 0 removed" in out
-    assert project.snapshot() == committed
+    assert project.snapshot() == made
 
 
 def test_update_of_an_unchanged_tree_changes_no_byte(
@@ -707,9 +742,10 @@ def test_update_of_an_unchanged_tree_changes_no_byte(
 ) -> None:
     for script in sorted((Path(__file__).resolve().parent.parent / "scenes").glob("*.py")):
         project.copy_scene(script.stem)
-    committed = project.snapshot()
+    _made_here(capsys, project)
+    made = project.snapshot()
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
     assert " 0 added, 0 changed," in out
     assert "0 removed" in out
-    assert project.snapshot() == committed
+    assert project.snapshot() == made
