@@ -1,10 +1,9 @@
 """The declared shape of ``manifest.json``, and the one parser that enforces it.
 
 A manifest is committed data: anything may be in the file.  :func:`parse_manifest`
-reads it with a size cap (only a regular file), decodes it as UTF-8, parses
-it as JSON (a document nested too deep for the parser is refused, not a
-``RecursionError``), and checks it against :data:`SCHEMA` and
-:data:`ENTRY_SCHEMA` before any of it is used.  Each violation is a
+reads it as :func:`harness.json_files.read_json` does (a size cap, only a
+regular file, UTF-8, JSON, every failure a one-line reason), and checks it
+against :data:`SCHEMA` and :data:`ENTRY_SCHEMA` before any of it is used.  Each violation is a
 :class:`ManifestInvalid` naming the key at fault; the caller makes it that
 scene's error, which ``harness update`` repairs by writing a new manifest.
 Keys the schema does not declare are ignored (a newer harness may add some).
@@ -12,14 +11,13 @@ Keys the schema does not declare are ignored (a newer harness may add some).
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from harness.bounded_files import read_bounded
 from harness.errors import HarnessError, SceneError
+from harness.json_files import JsonFileError, json_kind, read_json
 from harness.names import check_name
 
 SCHEMA_VERSION = 1
@@ -80,24 +78,20 @@ OPTIONAL_ENTRY_SCHEMA: dict[str, Rule] = {
 def parse_manifest(path: Path, scene: str) -> dict[str, Any]:
     """The manifest of ``scene`` at ``path`` as a document that follows the schema."""
     try:
-        text = read_bounded(path, MAX_MANIFEST_BYTES).decode("utf-8")
-        document = json.loads(text)
-    except UnicodeDecodeError as exc:
-        raise ManifestInvalid(f"not UTF-8 text (byte {exc.start})") from None
-    except RecursionError:
-        raise ManifestInvalid("nested too deep to be a manifest") from None
-    except json.JSONDecodeError as exc:
-        raise ManifestInvalid(f"not JSON: {exc.msg} at line {exc.lineno}") from None
+        document = read_json(path, MAX_MANIFEST_BYTES)
+    except JsonFileError as exc:
+        raise ManifestInvalid(str(exc)) from None
     except HarnessError as exc:  # not a regular file, too large
         raise ManifestInvalid(str(exc).removeprefix(f"{path}: ")) from None
     validate_manifest(document, scene)
-    return document  # type: ignore[no-any-return]
+    assert isinstance(document, dict)  # as validated
+    return document
 
 
 def validate_manifest(document: object, scene: str) -> None:
     """Raise :class:`ManifestInvalid` unless ``document`` follows the schema for ``scene``."""
     if not _is_object(document):
-        raise ManifestInvalid(f"expected a JSON object, found {_json_kind(document)}")
+        raise ManifestInvalid(f"expected a JSON object, found {json_kind(document)}")
     assert isinstance(document, dict)
     _check(document, SCHEMA, "")
     if document["scene"] != scene:
@@ -108,7 +102,7 @@ def validate_manifest(document: object, scene: str) -> None:
         except SceneError as exc:
             raise ManifestInvalid(f"frames: {exc}") from None
         if not _is_object(entry):
-            raise ManifestInvalid(f"frames.{frame}: expected an object, found {_json_kind(entry)}")
+            raise ManifestInvalid(f"frames.{frame}: expected an object, found {json_kind(entry)}")
         _check(entry, ENTRY_SCHEMA, f"frames.{frame}.")
         _check(entry, OPTIONAL_ENTRY_SCHEMA, f"frames.{frame}.", required=False)
 
@@ -122,15 +116,5 @@ def _check(
                 continue
             raise ManifestInvalid(f"{prefix}{key}: missing")
         if not valid(document[key]):
-            found = _json_kind(document[key])
+            found = json_kind(document[key])
             raise ManifestInvalid(f"{prefix}{key}: expected {expected}, found {found}")
-
-
-def _json_kind(value: object) -> str:
-    if isinstance(value, bool) or value is None:
-        return json.dumps(value)
-    if isinstance(value, str):
-        return "a string" if len(value) > 40 else f"the string {value!r}"
-    return {dict: "an object", list: "an array", int: "a number", float: "a number"}.get(
-        type(value), type(value).__name__
-    )

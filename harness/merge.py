@@ -16,6 +16,7 @@ HTML report built.
 from __future__ import annotations
 
 import json
+import os
 import shlex
 import shutil
 from collections.abc import Sequence
@@ -56,7 +57,7 @@ def read_shard(folder: Path, command: str = "check") -> ShardRun:
     from harness.results_schema import ResultsInvalid, read_results_document
 
     path = folder / RESULTS
-    if not path.exists():
+    if not os.path.lexists(path):  # false for a path that cannot be, too (a name too long)
         hint = f"is {folder} the --out folder of a {command}?"
         raise MergeError(f"{path}: not found; {hint}")
     try:
@@ -97,7 +98,7 @@ def merge(
             raise MergeError(
                 f"{shard.label} and {first.label} were checked against different goldens"
             )
-    _only_planned_frames(shards, first.work["plan"])
+    _only_own_frames(shards, first.work["plan"])
     owner: dict[str, ShardRun] = {}
     for shard in shards:
         for key in [*shard.work["units"], *(f"script {n}" for n in shard.work["failures"])]:
@@ -157,19 +158,24 @@ def merge(
     }
 
 
-def _only_planned_frames(shards: Sequence[ShardRun], plan: list[dict[str, Any]]) -> None:
-    """Every frame a shard judged, or compared in a check, is one the plan holds."""
-    planned = {scene["scene"]: set(scene["frames"]) for scene in plan}
+def _only_own_frames(shards: Sequence[ShardRun], plan: list[dict[str, Any]]) -> None:
+    """Every frame a shard judged, or compared in a check, is in one of the plan's units
+    that the shard says it ran (a check's frames are in one unit: see units.py)."""
+    units = {f"{u['scene']}/{u['frames'][0]}": u for scene in plan for u in scene["units"]}
     for shard in shards:
+        ran = [units[key] for key in shard.work["units"] if key in units]
+        own = {(unit["scene"], frame) for unit in ran for frame in unit["frames"]}
         for scene in shard.document["scenes"]:
             named = [frame["frame"] for frame in scene["frames"]] + [
                 check[side].partition(":")[0]
                 for check in scene["checks"]
                 for side in ("first", "second")
             ]
-            stray = [name for name in named if name not in planned.get(scene["scene"], ())]
+            stray = [name for name in named if (scene["scene"], name) not in own]
             if stray:
-                raise MergeError(f"{shard.label}: {scene['scene']}/{stray[0]} is not in its plan")
+                raise MergeError(
+                    f"{shard.label}: {scene['scene']}/{stray[0]} is in none of the units it ran"
+                )
 
 
 def _merge_scene(planned: dict[str, Any], parts: list[dict[str, Any]]) -> dict[str, Any]:

@@ -1,15 +1,14 @@
 """The declared shape of ``results.json``, and the one reader that enforces it.
 
 ``check``, ``update``, ``accept`` and ``merge`` write a results file
-(:func:`harness.results.run_to_json`); ``report``, ``merge`` and ``accept
---from`` read one back, often from another job's artifact, another
-machine or an earlier harness.  :func:`read_results_document` reads it
-with a size cap (only a regular file), decodes it as UTF-8, parses it as
-JSON (a document nested too deep for the parser is refused, not a
-``RecursionError``), and checks it against :data:`DOCUMENT` before any of
-it is used.  A file that fails is a :class:`ResultsInvalid`: one line
-naming the file and the place in it, as ``scenes[2].frames[0].status:
-missing``.
+(:func:`harness.results.run_to_json`); ``report``, ``merge``, ``accept
+--from`` and the pytest plugin read one back, often from another job's
+artifact, another machine or an earlier harness.
+:func:`read_results_document` reads it as
+:func:`harness.json_files.read_json` does (a size cap, only a regular file,
+UTF-8, JSON), and checks it against :data:`DOCUMENT` before any of it is
+used.  A file that fails is a :class:`ResultsInvalid`: one line naming the
+file and the place in it, as ``scenes[2].frames[0].status: missing``.
 
 Only what the readers cannot do without is required; every other key
 declared is checked where present, so the file of an earlier harness of
@@ -21,17 +20,17 @@ in two shards) is the reader's to check.
 
 from __future__ import annotations
 
-import json
+import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.bounded_files import read_bounded
 from harness.errors import HarnessError, UsageError
+from harness.json_files import JsonFileError, json_kind, read_json
 from harness.results import SCHEMA_VERSION, Status
 
-MAX_RESULTS_BYTES = 1 << 30  # a run's record: about 3 KB a frame
+MAX_RESULTS_BYTES = 256 * 2**20  # a run's record: about 3 KB a frame
 
 
 class ResultsInvalid(UsageError):
@@ -58,7 +57,12 @@ def _spelled(where: Where) -> str:
         keys.append(key)
     text = ""
     for key in reversed(keys):
-        text += f"[{key}]" if isinstance(key, int) else (f".{key}" if text else key)
+        if isinstance(key, int):
+            text += f"[{key}]"
+        elif not key.isidentifier():  # a key of the file's own (exempt, provenance)
+            text += f"[{key!r}]"
+        else:
+            text += f".{key}" if text else key
     return text
 
 
@@ -66,22 +70,12 @@ def _spelled(where: Where) -> str:
 Shape = Callable[[object, Where], None]
 
 
-def _kind(value: object) -> str:
-    if isinstance(value, bool) or value is None:
-        return json.dumps(value)
-    if isinstance(value, str):
-        return "a string" if len(value) > 40 else f"the string {value!r}"
-    return {dict: "an object", list: "an array", int: "a number", float: "a number"}.get(
-        type(value), type(value).__name__
-    )
-
-
 def _of_type(types: type | tuple[type, ...], expected: str, *, bools: bool = False) -> Shape:
     """A value of ``types`` (``bool`` counts as a number only with ``bools``)."""
 
     def check(value: object, where: Where) -> None:
         if not isinstance(value, types) or (isinstance(value, bool) and not bools):
-            raise _Mismatch(where, f"expected {expected}, found {_kind(value)}")
+            raise _Mismatch(where, f"expected {expected}, found {json_kind(value)}")
 
     return check
 
@@ -94,16 +88,19 @@ OBJECT = _of_type(dict, "an object")
 
 
 def one_of(*values: str) -> Shape:
-    allowed = frozenset(values)
+    """One of the strings ``values``."""
+    allowed, expected = frozenset(values), f"one of ({', '.join(values)})"
 
     def check(value: object, where: Where) -> None:
         if not isinstance(value, str) or value not in allowed:
-            raise _Mismatch(where, f"expected one of {', '.join(values)}, found {_kind(value)}")
+            raise _Mismatch(where, f"expected {expected}, found {json_kind(value)}")
 
     return check
 
 
 def nullable(shape: Shape) -> Shape:
+    """``null``, or a value of ``shape``."""
+
     def check(value: object, where: Where) -> None:
         if value is not None:
             shape(value, where)
@@ -112,9 +109,11 @@ def nullable(shape: Shape) -> Shape:
 
 
 def list_of(shape: Shape, *, least: int = 0) -> Shape:
+    """An array of at least ``least`` items, each of ``shape``."""
+
     def check(value: object, where: Where) -> None:
         if not isinstance(value, list):
-            raise _Mismatch(where, f"expected an array, found {_kind(value)}")
+            raise _Mismatch(where, f"expected an array, found {json_kind(value)}")
         if len(value) < least:
             raise _Mismatch(where, f"expected at least {least} item(s), found {len(value)}")
         for index, item in enumerate(value):
@@ -144,7 +143,7 @@ class Record:
 
     def __call__(self, value: object, where: Where) -> None:
         if not isinstance(value, dict):
-            raise _Mismatch(where, f"expected an object, found {_kind(value)}")
+            raise _Mismatch(where, f"expected an object, found {json_kind(value)}")
         for key, shape in self.required.items():
             if key not in value:
                 raise _Mismatch((where, key), "missing")
@@ -167,6 +166,20 @@ METRICS = Record(
         "max_depth_error": NUMBER,
     }
 )
+TOLERANCE = Record(
+    {"color_threshold": INTEGER, "max_differing_pixels": INTEGER, "max_depth_error": NUMBER}
+)
+EXPLANATION = Record(
+    {"text": TEXT},
+    {
+        "inputs_recorded": BOOLEAN,
+        "inputs_changed": list_of(OBJECT),
+        "provenance_changed": list_of(TEXT),
+        "moved": TEXT,
+        "cube_pixels": INTEGER,
+        "marker_pixels": INTEGER,
+    },
+)
 HASHES = Record({key: TEXT for key in ("color_sha256", "depth_sha256", "png_sha256", "exr_sha256")})
 EVIDENCE = Record(
     {},
@@ -177,14 +190,19 @@ EVIDENCE = Record(
     },
 )
 FRAME = Record(
-    {"scene": TEXT, "frame": TEXT, "status": STATUS, "evidence": EVIDENCE},
     {
-        "tolerance": OBJECT,
+        "scene": TEXT,
+        "frame": TEXT,
+        "status": STATUS,
+        "tolerance": TOLERANCE,
         "message": TEXT,
-        "fast_path": BOOLEAN,
         "metrics": nullable(METRICS),
+        "evidence": EVIDENCE,
+    },
+    {
+        "fast_path": BOOLEAN,
         "update": nullable(TEXT),
-        "explanation": nullable(OBJECT),
+        "explanation": nullable(EXPLANATION),
         "accept_command": TEXT,
         "inputs": nullable(OBJECT),
         "cross_rule": nullable(OBJECT),
@@ -197,15 +215,12 @@ CHECK = Record(
         "second": TEXT,
         "expect": TEXT,
         "status": STATUS,
+        "tolerance": TOLERANCE,
+        "message": TEXT,
+        "metrics": nullable(METRICS),
         "evidence": EVIDENCE,
     },
-    {
-        "tolerance": OBJECT,
-        "message": TEXT,
-        "identical": BOOLEAN,
-        "rotation_gap_deg": nullable(NUMBER),
-        "metrics": nullable(METRICS),
-    },
+    {"identical": BOOLEAN, "rotation_gap_deg": nullable(NUMBER)},
 )
 SCENE = Record(
     {
@@ -217,7 +232,7 @@ SCENE = Record(
     },
     {
         "script": TEXT,
-        "status": TEXT,
+        "status": one_of("pass", "fail", "error"),
         "updated": nullable(OBJECT),
         "removed": list_of(TEXT),
         "description": TEXT,
@@ -257,30 +272,23 @@ DOCUMENT = Record(
 def read_results_document(path: Path) -> dict[str, Any]:
     """The document of the results file at ``path``, of the declared shape; a
     :class:`ResultsInvalid` naming the file otherwise."""
-    if not path.exists():
+    if not os.path.lexists(path):  # false for a path that cannot be, too (a name too long)
         raise ResultsInvalid(f"{path}: no such results file")
     try:
-        document = json.loads(read_bounded(path, MAX_RESULTS_BYTES).decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ResultsInvalid(
-            f"{path}: not a results file (not UTF-8 text, byte {exc.start})"
-        ) from None
-    except RecursionError:
-        raise ResultsInvalid(f"{path}: not a results file (nested too deep)") from None
-    except json.JSONDecodeError as exc:
-        raise ResultsInvalid(f"{path}: not a results file (invalid JSON: {exc})") from None
-    except OSError as exc:  # a read that failed part way
-        raise ResultsInvalid(f"{path}: cannot be read: {exc.strerror or exc}") from None
-    except HarnessError as exc:  # not a regular file, too large
+        document = read_json(path, MAX_RESULTS_BYTES)
+    except JsonFileError as exc:
+        raise ResultsInvalid(f"{path}: not a results file ({exc})") from None
+    except HarnessError as exc:  # not a regular file, too large, unreadable
         raise ResultsInvalid(str(exc)) from None
     validate_results(document, path)
-    return document  # type: ignore[no-any-return]
+    assert isinstance(document, dict)  # as validated
+    return document
 
 
 def validate_results(document: object, path: Path) -> None:
     """Raise :class:`ResultsInvalid` unless ``document`` has the declared shape."""
     if not isinstance(document, dict):
-        found = _kind(document)
+        found = json_kind(document)
         raise ResultsInvalid(f"{path}: not a results file (expected a JSON object, found {found})")
     if document.get("schema") != SCHEMA_VERSION:
         raise ResultsInvalid(

@@ -220,7 +220,7 @@ def test_bad_sources_and_selections_are_one_line_usage_errors(
     results_path.write_text("{")
     status, _, err = run(capsys, *accept(project=project))
     assert status == 2
-    assert f"{results_path}: not a results file (invalid JSON: " in err
+    assert f"{results_path}: not a results file (not JSON: " in err
     assert len(err.strip().splitlines()) == 1
 
 

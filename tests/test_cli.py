@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -687,37 +688,43 @@ def test_a_passing_check_with_evidence_loads_no_openimageio(
     assert "OpenImageIO" not in loaded
 
 
-def _pixel_hashes(golden: Path) -> dict[str, tuple[str, str]]:
-    """``scene/frame``: the SHA-256 of its colour and depth pixels, as the manifests record."""
-    hashes = {}
-    for manifest in sorted(golden.glob("*/manifest.json")):
-        for frame, entry in json.loads(manifest.read_text())["frames"].items():
-            key = f"{manifest.parent.name}/{frame}"
-            hashes[key] = (entry["color_sha256"], entry["depth_sha256"])
-    return hashes
-
-
-def _provenances(snapshot: dict[str, bytes]) -> dict[str, object]:
-    """Each manifest's provenance in a :meth:`Project.snapshot`."""
-    return {
-        path: json.loads(data)["provenance"]
-        for path, data in snapshot.items()
-        if path.endswith("manifest.json")
-    }
+def _manifests(snapshot: dict[str, bytes]) -> dict[str, dict[str, Any]]:
+    """Each manifest in a :meth:`Project.snapshot`, parsed."""
+    return {path: json.loads(data) for path, data in snapshot.items() if path.endswith(".json")}
 
 
 def _made_here(capsys: pytest.CaptureFixture[str], project: Project) -> None:
-    """``update`` of the committed goldens copied into ``project``: the same pixels, every
-    frame.  The files record the renderer that wrote them, its CPU too
-    (:mod:`harness.provenance`), so on a machine unlike the one that wrote the committed
-    goldens every frame is rewritten, with the same pixels and this machine's
-    provenance; on one like it, no byte changes."""
-    committed, pixels = project.snapshot(), _pixel_hashes(project.golden)
+    """``update`` of the committed goldens copied into ``project``, on this machine.
+
+    The files record the renderer that wrote them, its CPU too
+    (:mod:`harness.provenance`).  Where this machine's renderer (asked on its
+    own, not through ``update``) is the committed goldens', no byte changes;
+    elsewhere every frame is rewritten with the same pixels, and the
+    manifests change in their provenance (to this machine's) and their PNGs'
+    hashes alone.
+    """
+    from harness.render import shared_renderer
+
+    committed = project.snapshot()
+    here = shared_renderer("osmesa").provenance.to_dict()
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
-    assert _pixel_hashes(project.golden) == pixels
-    if _provenances(project.snapshot()) == _provenances(committed):
+    before, after = _manifests(committed), _manifests(project.snapshot())
+    if all(manifest["provenance"] == here for manifest in before.values()):
         assert project.snapshot() == committed
+        return
+    frames = sum(len(manifest["frames"]) for manifest in before.values())
+    assert f"update: 0 added, {frames} changed, 0 unchanged, 0 removed" in out
+    for path, manifest in after.items():
+        assert manifest["provenance"] == here
+        assert _but_provenance(manifest) == _but_provenance(before[path])
+
+
+def _but_provenance(manifest: dict[str, Any]) -> dict[str, Any]:
+    """A manifest without its provenance, nor its PNGs' hashes (a PNG holds the provenance
+    in its text): the pixels' hashes, the EXRs', the inputs, the tolerance are left."""
+    frames = {name: {**entry, "png_sha256": None} for name, entry in manifest["frames"].items()}
+    return {**manifest, "provenance": None, "frames": frames}
 
 
 def test_deleted_goldens_are_recreated_byte_for_byte(

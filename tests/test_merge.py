@@ -119,39 +119,61 @@ def test_overlapping_or_missing_shards_are_refused(
     assert "results.json: not found" in capsys.readouterr().err
 
 
+def _two_shards(project: Project) -> tuple[Path, Path, Path]:
+    """A check in two shards, and a merge folder holding a file of its own."""
+    root = project.root
+    check(project, "one", "--shard", "1/2")
+    check(project, "two", "--shard", "2/2")
+    (root / "m").mkdir()
+    (root / "m" / "kept.txt").write_text("mine")
+    return root / "one", root / "two", root / "m"
+
+
+def _refused(folders: tuple[Path, Path, Path], capsys: pytest.CaptureFixture[str]) -> str:
+    """merge of the two shards: refused (exit 2), the merge folder untouched; its line."""
+    one, two, merged = folders
+    capsys.readouterr()
+    assert main(["merge", str(one), str(two), "--out", str(merged)]) == 2
+    assert [p.name for p in merged.iterdir()] == ["kept.txt"]
+    return capsys.readouterr().err
+
+
 def test_a_shard_whose_results_are_out_of_shape_is_refused_naming_it(
     failing: Project, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    root = failing.root
-    check(failing, "one", "--shard", "1/2")
-    check(failing, "two", "--shard", "2/2")
-    path = root / "one" / "results.json"
-    document: Any = results(root / "one")
+    folders = _two_shards(failing)
+    path = folders[0] / "results.json"
+    document: Any = results(folders[0])
     index = next(i for i, scene in enumerate(document["scenes"]) if scene["frames"])
     del document["scenes"][index]["frames"][0]["evidence"]
     path.write_text(json.dumps(document))
-    capsys.readouterr()
-    assert main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "m")]) == 2
-    assert capsys.readouterr().err == (
+    assert _refused(folders, capsys) == (
         f"harness merge: {path}: not a results file this harness can read "
         f"(scenes[{index}].frames[0].evidence: missing)\n"
     )
-    assert not (root / "m").exists()
 
 
-def test_a_shard_that_judged_a_frame_outside_its_plan_is_refused(
+def test_a_shard_that_judged_a_frame_outside_its_units_is_refused(
     failing: Project, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    root = failing.root
-    check(failing, "one", "--shard", "1/2")
-    check(failing, "two", "--shard", "2/2")
-    document: Any = results(root / "two")
-    scene = next(scene for scene in document["scenes"] if scene["frames"])
-    scene["frames"][0]["frame"] = "stray"
-    (root / "two" / "results.json").write_text(json.dumps(document))
-    capsys.readouterr()
-    assert main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "m")]) == 2
-    assert capsys.readouterr().err == (
-        f"harness merge: {root / 'two'} (shard 2/2): {scene['scene']}/stray is not in its plan\n"
-    )
-    assert not (root / "m").exists()
+    folders = _two_shards(failing)
+    one, two = results(folders[0]), results(folders[1])
+    path = folders[1] / "results.json"
+    theirs: Any = one
+    scene = next(s for s in theirs["scenes"] if s["frames"])
+    ours: Any = two
+    same = next(s for s in ours["scenes"] if s["scene"] == scene["scene"])
+    planned = scene["frames"][0]["frame"]  # in the plan, but one shard's
+    for change, named in (("frame", planned), ("frame", "stray"), ("check", planned)):
+        document = json.loads(json.dumps(ours))
+        target = next(s for s in document["scenes"] if s["scene"] == scene["scene"])
+        if change == "frame":
+            target["frames"] = [{**scene["frames"][0], "frame": named}]
+        else:
+            target["checks"] = [{**scene["checks"][0], "second": f"{named}:matrix"}]
+            target["checks"][0]["first"] = f"{same['frames'][0]['frame']}:quaternion"
+        path.write_text(json.dumps(document))
+        assert _refused(folders, capsys) == (
+            f"harness merge: {folders[1]} (shard 2/2): {scene['scene']}/{named} is in none "
+            "of the units it ran\n"
+        )

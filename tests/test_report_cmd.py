@@ -83,7 +83,7 @@ def test_the_same_frame_in_two_inputs_is_one_usage_line(
     ("content", "expected"),
     [
         (None, "no such results file"),
-        ("{not json", "not a results file (invalid JSON"),
+        ("{not json", "not a results file (not JSON: Expecting property name"),
         (
             json.dumps({"schema": 1}),
             "not a results file this harness can read (command: missing)",

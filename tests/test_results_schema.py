@@ -45,11 +45,14 @@ def test_the_documents_the_harness_writes_have_the_declared_shape(name: str) -> 
     validate_results(golden_document(name), Path(name))
 
 
-def test_a_document_without_the_keys_an_earlier_harness_did_not_write_still_reads() -> None:
+def test_a_document_without_the_optional_keys_or_with_unknown_ones_still_reads() -> None:
+    """Keys added to schema 1 after its first release (``line``, ``exempt``,
+    ``cross_rule``, ``inputs``, ``accept_command``, ``work``) are optional; unknown
+    keys are ignored."""
     document = golden_document()
     del document["summary"], document["work"]
     for scene in document["scenes"]:
-        for key in ("line", "exempt", "description", "script", "status"):
+        for key in ("line", "exempt", "description"):
             del scene[key]
         for frame in scene["frames"]:
             for key in ("cross_rule", "inputs", "accept_command", "explanation"):
@@ -103,8 +106,23 @@ def _set(value: object, *path: str | int) -> Callable[[Any], None]:
         (_set([], "scenes", 0), "scenes[0]: expected an object, found an array"),
         (
             _set("great", "scenes", 1, "checks", 3, "status"),
-            "scenes[1].checks[3].status: expected one of pass, fail, missing, error, "
-            "measured, flaky, found the string 'great'",
+            "scenes[1].checks[3].status: expected one of (pass, fail, missing, error, "
+            "measured, flaky), found the string 'great'",
+        ),
+        (_delete("scenes", 1, "frames", 2, "tolerance"), "scenes[1].frames[2].tolerance: missing"),
+        (
+            _set("x", "scenes", 1, "frames", 1, "tolerance", "max_depth_error"),
+            "scenes[1].frames[1].tolerance.max_depth_error: expected a number, "
+            "found the string 'x'",
+        ),
+        (
+            _set(12345, "scenes", 1, "frames", 1, "explanation", "inputs_changed"),
+            "scenes[1].frames[1].explanation.inputs_changed: expected an array, found a number",
+        ),
+        (_delete("scenes", 2, "checks", 0, "message"), "scenes[2].checks[0].message: missing"),
+        (
+            _set({"odd key\n": 1}, "scenes", 1, "exempt"),
+            "scenes[1].exempt['odd key\\n']: expected a string, found a number",
         ),
         (
             _set("0.99", "scenes", 1, "frames", 1, "metrics", "ssim"),
@@ -160,8 +178,9 @@ def test_a_document_of_another_schema_or_not_an_object_is_refused() -> None:
 @pytest.mark.parametrize(
     ("content", "expected"),
     [
-        (b"{not json", "not a results file (invalid JSON: Expecting property name"),
-        (b'{"schema": 1, "a": "\xff"}', "not a results file (not UTF-8 text, byte 20)"),
+        (b"{not json", "not a results file (not JSON: Expecting property name"),
+        (b'{"schema": 1' + b"1" * 5000 + b"}", "not a results file (not JSON that can be read: "),
+        (b'{"schema": 1, "a": "\xff"}', "not a results file (not UTF-8 text at byte 20)"),
         (b"[" * 100_000 + b"]" * 100_000, "not a results file (nested too deep)"),
     ],
 )

@@ -11,6 +11,7 @@ path.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,6 @@ def read_results(path: Path) -> ResultsFile:
     (:func:`~harness.results_schema.read_results_document`)."""
     from harness.results_schema import read_results_document
 
-    file = path / "results.json" if path.is_dir() else path
+    file = path / "results.json" if os.path.isdir(path) else path  # never raises
     document = read_results_document(file)
     return ResultsFile(path=file, document=document)
