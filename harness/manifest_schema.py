@@ -3,9 +3,10 @@
 A manifest is committed data: anything may be in the file.  :func:`parse_manifest`
 reads it as :func:`harness.json_files.read_json` does (a size cap, only a
 regular file, UTF-8, JSON, every failure a one-line reason), and checks it
-against :data:`SCHEMA` and :data:`ENTRY_SCHEMA` before any of it is used.  Each violation is a
-:class:`ManifestInvalid` naming the key at fault; the caller makes it that
-scene's error, which ``harness update`` repairs by writing a new manifest.
+against :data:`SCHEMA` and :data:`ENTRY_SCHEMA` before any of it is used.
+Each violation is a :class:`ManifestInvalid` naming the key at fault; the
+caller makes it that scene's error, which ``harness update`` repairs by
+writing a new manifest.
 Keys the schema does not declare are ignored (a newer harness may add some).
 """
 

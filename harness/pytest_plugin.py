@@ -51,7 +51,7 @@ from harness.timeout import DEFAULT_TIMEOUT
 if TYPE_CHECKING:
     from harness.loader import LoadedScene, Suite
     from harness.provenance import Provenance
-    from harness.results import CheckResult, FrameResult, RunResult, SceneResult
+    from harness.results import CheckResult, FrameResult, SceneResult
     from harness.shard import PlannedScene
 
 OPTIONS = {
@@ -393,8 +393,9 @@ class _Session:
             self.updates[planned.scene] = run.result()
         return self.updates[planned.scene]
 
-    def finish(self) -> RunResult:
-        """The session's run, as ``check`` would record it, written to ``results.json``."""
+    def finish(self) -> dict[str, Any]:
+        """The session's run, as ``check`` would record it, written to ``results.json``;
+        the document the file holds."""
         from harness.results import RunResult, SceneResult, write_results
         from harness.shard import WorkRecord, goldens_digest
         from harness.units import reassemble
@@ -430,8 +431,7 @@ class _Session:
             provenance=self.provenance,
             work=work,
         )
-        write_results(run, self.out / "results.json")
-        return run
+        return write_results(run, self.out / "results.json")
 
 
 def _out(config: pytest.Config, tmp_path_factory: pytest.TempPathFactory) -> Path:
@@ -473,11 +473,12 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     config = session.config
     harness = config.stash.get(_SESSION, None)
     if harness is not None:
-        harness.finish()
+        document = harness.finish()
         if _worker_id(config) is None:
-            from harness.report import build_report, read_results
+            from harness.report import ResultsFile, build_report
 
-            build_report([read_results(harness.out)], harness.out)
+            written = ResultsFile(path=harness.out / "results.json", document=document)
+            build_report([written], harness.out)
     workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
     if _worker_id(config) is None and workers is not None and workers.is_dir():
         try:

@@ -142,8 +142,8 @@ class Record:
     optional: Mapping[str, Shape] = field(default_factory=dict)
 
     def __call__(self, value: object, where: Where) -> None:
-        if not isinstance(value, dict):
-            raise _Mismatch(where, f"expected an object, found {json_kind(value)}")
+        OBJECT(value, where)
+        assert isinstance(value, dict)
         for key, shape in self.required.items():
             if key not in value:
                 raise _Mismatch((where, key), "missing")
