@@ -2,10 +2,10 @@
 
     python benchmarks/bare_render.py POSES.npz [--digest] [--direct-readback] [--lean-imports]
 
-It never imports ``harness``: it builds the same stage as ``harness.stage``
+It never imports ``harness``: it builds the same stage as ``harness.render.stage``
 (the face-coloured cube, the pivot marker, camera and lights) with trimesh
 and pyrender on OSMesa, applies the same shader-cache fix as
-``harness.render``, and renders each pose in ``POSES.npz`` (arrays
+``harness.render.renderer``, and renders each pose in ``POSES.npz`` (arrays
 ``poses`` ``(N, 4, 4)``, ``pivots`` ``(N, 3)``, ``sizes`` ``(N, 2)`` as
 width, height; one renderer per size), reading back colour and depth.  That
 is everything a check must do at the least; what ``check`` takes beyond it is
@@ -15,13 +15,13 @@ the harness's cost.
 order, so that the benchmark can confirm that this script renders the very
 pixels ``check`` does; it is off while timing.
 
-``--direct-readback`` reads colour and depth back as ``harness.readback``
+``--direct-readback`` reads colour and depth back as ``harness.render.readback``
 does (restated here: the same bytes as pyrender's readback, with fewer
 passes over them), so that the harness's faster readback is not counted as
 less overhead: the benchmark's like-for-like baseline.
 
 ``--lean-imports`` loads no more than the harness's render process does
-(``harness.render_process``, restated: neither pyrender's viewer, pyglet,
+(``harness.render.render_process``, restated: neither pyrender's viewer, pyglet,
 nor trimesh's soft dependency scipy), so that the benchmark can show what
 the harness's start saves that way apart from its overhead.
 """
@@ -49,7 +49,7 @@ import OpenGL.contextdata
 import pyrender
 import trimesh
 
-# The stage of harness.stage, restated.
+# The stage of harness.render.stage, restated.
 FACE_COLORS = {
     (1, 0, 0): (230, 40, 40),
     (-1, 0, 0): (40, 220, 220),
@@ -94,7 +94,7 @@ def stage() -> tuple[Any, Any, Any]:
 
 def key_contexts_by_address() -> None:
     """pyrender's shader cache keys on PyOpenGL's context handle, a new object on
-    every call with OSMesa; key it on the address instead (see harness.render)."""
+    every call with OSMesa; key it on the address instead (see harness.render.renderer)."""
     original = OpenGL.contextdata.getContext
 
     def get_context(context: Any = None) -> Any:
@@ -105,7 +105,7 @@ def key_contexts_by_address() -> None:
 
 
 def read_back_directly(offscreen: Any) -> None:
-    """harness.readback, restated: glReadPixels into arrays of our own, and pyrender's
+    """harness.render.readback, restated: glReadPixels into arrays of our own, and pyrender's
     depth arithmetic on the box that holds the drawn pixels (this stage's camera has a
     far plane)."""
     from OpenGL import GL, images

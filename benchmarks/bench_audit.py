@@ -18,11 +18,11 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from harness.audit import audit_frame
-from harness.golden import GoldenStore
-from harness.loader import Suite, load_suite
-from harness.render import render_frames, shared_renderer
-from harness.runner import run_check, run_update
+from harness.judge.audit import audit_frame
+from harness.render.renderer import render_frames, shared_renderer
+from harness.run.runner import run_check, run_update
+from harness.scene.loader import Suite, load_suite
+from harness.store.golden import GoldenStore
 
 ROOT = Path(__file__).resolve().parent.parent
 

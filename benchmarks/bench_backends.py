@@ -3,16 +3,16 @@
     .venv/bin/python benchmarks/bench_backends.py
 
 For each backend (``osmesa``: the strict rule; ``egl``: the cross-rasterizer
-rule of :mod:`harness.cross_backend`, since the goldens record osmesa), in a
+rule of :mod:`harness.judge.cross_backend`, since the goldens record osmesa), in a
 process of its own (PyOpenGL's platform is fixed at first import), every
 frame of the default suite is rendered and judged exactly as ``check``
-judges it (:func:`harness.runner.judge_frame`):
+judges it (:func:`harness.run.runner.judge_frame`):
 
 * at its own pose (it must pass), and with cross-CPU noise added: ±2 levels
   of shading and ±1e-6 of depth on a random half of the pixels;
 * turned 0.5° about x, y, z and an oblique axis through the pivot (each must fail);
 * with the pivot moved 0.005 along x, y and z, where the move can be seen at
-  all (:func:`harness.audit.perturbations`): the fraction caught;
+  all (:func:`harness.judge.audit.perturbations`): the fraction caught;
 * turned by growing angles (0.005° to 0.5°) about each of the four axes: the
   smallest angle caught, per frame and axis; the table gives the largest of
   those (the smallest angle caught in *every* frame), and it is checked
@@ -45,7 +45,7 @@ ANGLES = (0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5)
 
 def add_noise(image: Any, rng: np.random.Generator) -> Any:
     """Shading off by up to ±2 levels and depth by ±1e-6 on a random half of the pixels."""
-    from harness.image import RenderedImage
+    from harness.render.image import RenderedImage
 
     hit = rng.random(image.depth.shape) < 0.5
     shade = rng.integers(-2, 3, image.color.shape) * hit[..., None]
@@ -57,14 +57,14 @@ def add_noise(image: Any, rng: np.random.Generator) -> Any:
 
 def worker(backend: str) -> dict[str, Any]:
     """Everything measured on ``backend``, as one JSON-ready record."""
-    from harness import matrices
-    from harness.audit import perturbations
-    from harness.golden import GoldenStore
-    from harness.loader import load_suite
-    from harness.render import PyrenderRenderer, RenderedFrame
-    from harness.results import Status
-    from harness.runner import judge_frame
-    from harness.variants import choose
+    from harness.geometry import matrices
+    from harness.judge.audit import perturbations
+    from harness.render.renderer import PyrenderRenderer, RenderedFrame
+    from harness.results.model import Status
+    from harness.run.runner import judge_frame
+    from harness.scene.loader import load_suite
+    from harness.store.golden import GoldenStore
+    from harness.store.variants import choose
 
     renderer = PyrenderRenderer(backend)
     store = GoldenStore(ROOT / "golden")

@@ -7,9 +7,9 @@ renders, 256×256), makes its goldens, then runs, alternating and R times
 each, every configuration in a fresh process (imports and renderer start
 included, as a user pays them):
 
-* ``today``: :func:`harness.runner.run_check` in one process (the runner
+* ``today``: :func:`harness.run.runner.run_check` in one process (the runner
   every ``-j`` builds on);
-* ``-j 1``: :func:`harness.dispatch.run_suite` in one process;
+* ``-j 1``: :func:`harness.run.dispatch.run_suite` in one process;
 * ``-j 2``: the same with two spawned workers.
 
 Prints the best wall time of each, the ratios ``-j 1 / -j 2`` (goal ≥ 1.7 on
@@ -34,9 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 SCENE = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="gen{index:02d}",
@@ -54,21 +54,21 @@ def child(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     first: list[float] = []
     workers: dict[int, int] = {}
-    from harness.evidence import EvidenceFolder
-    from harness.loader import load_suite
+    from harness.run.evidence import EvidenceFolder
+    from harness.scene.loader import load_suite
 
     suite = load_suite(args.scenes)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
     if args.mode == "today":
-        from harness.golden import GoldenStore
-        from harness.render import shared_renderer
-        from harness.runner import run_check
+        from harness.render.renderer import shared_renderer
+        from harness.run.runner import run_check
+        from harness.store.golden import GoldenStore
 
         run = run_check(suite, [], GoldenStore(args.golden), shared_renderer("osmesa"), evidence)
     else:
-        from harness.dispatch import RunOptions, run_suite
-        from harness.workers import UnitOutcome, UnitTask
+        from harness.run.dispatch import RunOptions, run_suite
+        from harness.run.workers import UnitOutcome, UnitTask
 
         def on_unit(task: UnitTask, outcome: UnitOutcome) -> None:
             first.append(time.perf_counter() - start)

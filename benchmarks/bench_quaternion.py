@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from harness.quaternion import Quaternion, slerp
+from harness.geometry.quaternion import Quaternion, slerp
 
 
 def best_of(repeat: int, work: Callable[[], object]) -> float:

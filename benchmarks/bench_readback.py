@@ -1,4 +1,4 @@
-"""What reading a frame back costs: pyrender's own readback against ``harness.readback``.
+"""What reading a frame back costs: pyrender's own readback against ``harness.render.readback``.
 
     .venv/bin/python benchmarks/bench_readback.py [--frames F] [--repeat R]
 
@@ -31,9 +31,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness import matrices  # noqa: E402  (after the platform is chosen)
-from harness.readback import linear_depth  # noqa: E402
-from harness.render import PyrenderRenderer  # noqa: E402
+from harness.geometry import matrices  # noqa: E402  (after the platform is chosen)
+from harness.render.readback import linear_depth  # noqa: E402
+from harness.render.renderer import PyrenderRenderer  # noqa: E402
 from tests.test_readback import pyrender_linear_depth  # noqa: E402
 
 SIZES = ((256, 256), (512, 512), (1024, 1024))

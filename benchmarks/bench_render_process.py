@@ -44,9 +44,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness import matrices  # noqa: E402  (after the platform is chosen)
-from harness.render import PyrenderRenderer, RenderRequest  # noqa: E402
-from harness.render_process import RenderProcess  # noqa: E402
+from harness.geometry import matrices  # noqa: E402  (after the platform is chosen)
+from harness.render.render_process import RenderProcess  # noqa: E402
+from harness.render.renderer import PyrenderRenderer, RenderRequest  # noqa: E402
 
 SIZES = ((256, 256), (512, 512), (1024, 1024))
 PIVOT = (0.2, 0.0, 0.1)

@@ -38,10 +38,10 @@ from typing import Any
 import numpy as np
 import OpenImageIO as oiio
 
-import harness.report.page as report_page
+import harness.results.report.page as report_page
 from harness.cli import main as harness
-from harness.report import build_report, read_results
-from harness.report.files import read_depth, read_rgb, write_rgb
+from harness.results.report import build_report, read_results
+from harness.results.report.files import read_depth, read_rgb, write_rgb
 
 ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM = "/usr/bin/chromium"
@@ -209,7 +209,7 @@ def main() -> None:
         passing_files = [read_results(passing)]
 
         def cold_build() -> None:  # as a check process pays it: a fresh environment, whose
-            # templates load from their precompiled code (harness.report.precompiled)
+            # templates load from their precompiled code (harness.results.report.precompiled)
             report_page._environment.cache_clear()
             build_report(passing_files, passing)
 

@@ -2,10 +2,10 @@
 
 The package is a set of small modules, each imported on its own:
 
-* :mod:`harness.quaternion` and :mod:`harness.matrices`: two independent ways
+* :mod:`harness.geometry.quaternion` and :mod:`harness.geometry.matrices`: two independent ways
   to rotate, which every scene renders side by side;
-* :mod:`harness.scene`, :mod:`harness.render`, :mod:`harness.compare`,
-  :mod:`harness.golden` and :mod:`harness.runner`: scenes, headless rendering,
+* :mod:`harness.scene.scene`, :mod:`harness.render.renderer`, :mod:`harness.judge.compare`,
+  :mod:`harness.store.golden` and :mod:`harness.run.runner`: scenes, headless rendering,
   image comparison, the golden store and the check/update job;
 * :mod:`harness.cli`: the ``harness`` command.
 

@@ -24,7 +24,7 @@ class RendererUnavailable(HarnessError):
 
 
 class RenderFailed(HarnessError):
-    """A render was lost: its process failed or died (:mod:`harness.render_process`)."""
+    """A render was lost: its process failed or died (:mod:`harness.render.render_process`)."""
 
 
 class UsageError(HarnessError):

@@ -7,7 +7,7 @@ matters and their exact bytes do not.  Deflating a rendered 1024² frame
 takes about 0.37 ms, against 5.0 ms for the standard library's zlib at its
 fastest level, and gives 8 KB against 17 KB (0.024 against 0.34 ms at
 256²); the whole encoding takes about 0.7 ms at 1024².  Goldens are not written
-here: they go through :mod:`harness.image_files`, whose fixed settings keep
+here: they go through :mod:`harness.files.image_files`, whose fixed settings keep
 their bytes reproducible.  Any PNG reader decodes these files.
 """
 

@@ -23,24 +23,24 @@ import tempfile
 import time
 from pathlib import Path
 
-from harness.bounded_files import sha256_bounded
-from harness.golden import MANIFEST, GoldenStore
-from harness.journal import EXCHANGE_STEPS
+from harness.files.bounded_files import sha256_bounded
+from harness.store.golden import MANIFEST, GoldenStore
+from harness.store.journal import EXCHANGE_STEPS
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = ("alpha", "beta", "gamma")
 ANGLES = {"A": list(range(0, 360, 30)), "B": list(range(0, 360, 45))}
 SCENE = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 SCENE = Scene(name="{name}", size=(64, 64), frames=[
     Pose(name=f"a{{a:03d}}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=a), pivot=(0.2, 0, 0.1))
     for a in {angles}])
 """
 AIMED = """
 import os, sys
-from harness import journal
+from harness.store import journal
 from harness.cli import main
 step, scene = sys.argv[1], sys.argv[2]
 def kill(name):

@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 
 from harness.cli import main as harness
-from harness.report import build_report, read_results
+from harness.results.report import build_report, read_results
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGET = ROOT / "docs" / "report.png"

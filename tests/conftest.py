@@ -10,16 +10,16 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 if TYPE_CHECKING:  # imported where used: a pytest run that needs neither does not pay for them
-    from harness.golden import GoldenStore
-    from harness.loader import Suite
+    from harness.scene.loader import Suite
+    from harness.store.golden import GoldenStore
 
 
 ROOT = Path(__file__).resolve().parent.parent
 
 TINY_SCENE = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="{name}",
@@ -36,7 +36,7 @@ SCENE = Scene(
 @pytest.fixture(scope="session")
 def suite() -> Suite:
     """The project's own scenes."""
-    from harness.loader import load_suite
+    from harness.scene.loader import load_suite
 
     return load_suite(ROOT / "scenes")
 
@@ -44,7 +44,7 @@ def suite() -> Suite:
 @pytest.fixture(scope="session")
 def store() -> GoldenStore:
     """The project's committed goldens (read only: tests never write here)."""
-    from harness.golden import GoldenStore
+    from harness.store.golden import GoldenStore
 
     return GoldenStore(ROOT / "golden")
 

@@ -1,6 +1,6 @@
 """A renderer for tests that needs no OpenGL: :class:`FakeRenderer`.
 
-It implements :class:`harness.render.Renderer`.  For a cube transform ``T`` it
+It implements :class:`harness.render.renderer.Renderer`.  For a cube transform ``T`` it
 draws the axis-aligned box that bounds the orthographic projection of the
 unit cube's eight corners, placed by ``T``, onto the image plane (x to the
 right, y up, ``min(width, height) / 4`` pixels per scene unit, the origin at
@@ -26,10 +26,10 @@ import math
 
 import numpy as np
 
-from harness.image import RenderedImage
-from harness.provenance import Provenance
-from harness.render import BACKGROUND, CUBE, MARKER, Labels, Size
-from harness.types import FloatArray, Vector
+from harness.geometry.types import FloatArray, Vector
+from harness.render.image import RenderedImage
+from harness.render.provenance import Provenance
+from harness.render.renderer import BACKGROUND, CUBE, MARKER, Labels, Size
 
 #: Where a fake renderer's pixels come from: the same on every machine.
 FAKE_PROVENANCE = Provenance(
@@ -54,7 +54,7 @@ CAMERA_DISTANCE = 10.0
 #: Weights of the rotation's nine entries and of the translation's x and y in the
 #: box's depth: as on the real stage's slanted faces, a turn of a tenth of a degree
 #: or a pivot moved by 0.005 changes depth by more than the default 1e-4, so the
-#: audit that ``update`` runs (:mod:`harness.audit`) finds the fake's frames sensitive.
+#: audit that ``update`` runs (:mod:`harness.judge.audit`) finds the fake's frames sensitive.
 LEAN = np.array([[1.0, 0.7, 0.3], [0.2, 1.3, 0.9], [0.6, 0.4, 1.7]])
 LEAN_T = np.array([0.5, 0.3])
 

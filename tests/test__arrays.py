@@ -1,4 +1,4 @@
-"""harness._arrays: the input checks both rotation paths share, and the block evaluator."""
+"""harness.geometry._arrays: the input checks both rotation paths share, and the block evaluator."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from numpy.typing import ArrayLike
 
-from harness import _arrays
-from harness._arrays import (
+from harness.geometry import _arrays
+from harness.geometry._arrays import (
     as_floats,
     blockwise,
     broadcast_shape,
@@ -17,7 +17,7 @@ from harness._arrays import (
     scaled_to_unit,
     unit_vectors,
 )
-from harness.types import FloatArray
+from harness.geometry.types import FloatArray
 
 
 def test_as_floats_returns_float64_of_the_shape_asked_for() -> None:

@@ -1,4 +1,4 @@
-"""harness.accept and ``harness accept --from``: promoting the renders a check kept.
+"""harness.run.accept and ``harness accept --from``: promoting the renders a check kept.
 
 Every refusal is one line and writes nothing; an accepted run makes the
 next ``check`` pass.
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.image import RenderedImage
-from harness.image_files import read_exr, read_png, write_png
+from harness.files.image_files import read_exr, read_png, write_png
+from harness.render.image import RenderedImage
 from tests.conftest import Project
 
 
@@ -145,9 +145,9 @@ def test_a_frame_whose_check_failed_in_that_run_is_refused(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
     source = """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, agree
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene, agree
 
         SCENE = Scene(
             name="pair",

@@ -1,4 +1,4 @@
-"""harness.atomic: a reader sees the old file or the new one, never a mix or a half."""
+"""harness.files.atomic: a reader sees the old file or the new one, never a mix or a half."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.atomic import STAGED_PATTERN, staged_path, write_text_atomically
+from harness.files.atomic import STAGED_PATTERN, staged_path, write_text_atomically
 
 
 def test_staged_name_is_hidden_beside_the_file_and_keeps_its_extension(tmp_path: Path) -> None:

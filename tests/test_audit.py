@@ -1,4 +1,4 @@
-"""harness.audit: every frame in view, big enough, and able to catch a small error."""
+"""harness.judge.audit: every frame in view, big enough, and able to catch a small error."""
 
 from __future__ import annotations
 
@@ -8,8 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import matrices
-from harness.audit import (
+from harness.cli import main
+from harness.geometry import matrices
+from harness.geometry.rotations import AxisAngle, Euler
+from harness.geometry.types import Vector
+from harness.judge.audit import (
     MARGIN_PX,
     MIN_COVERAGE,
     FrameAudit,
@@ -17,15 +20,12 @@ from harness.audit import (
     perturbations,
     scene_warnings,
 )
-from harness.cli import main
-from harness.compare import Tolerance
-from harness.frames import Interpolated, Pose
-from harness.golden import GoldenStore
-from harness.loader import Suite
-from harness.render import render_frames, shared_renderer
-from harness.rotations import AxisAngle, Euler
-from harness.scene import Scene, agree
-from harness.types import Vector
+from harness.render.renderer import render_frames, shared_renderer
+from harness.scene.frames import Interpolated, Pose
+from harness.scene.loader import Suite
+from harness.scene.scene import Scene, agree
+from harness.scene.tolerance import Tolerance
+from harness.store.golden import GoldenStore
 from tests.conftest import Project
 
 # Turning 180° about an axis perpendicular to the pivot p carries the cube's centre to 2p.
@@ -141,9 +141,9 @@ def test_the_marker_on_the_border_is_not_the_cube_clipped() -> None:
 
 # ------------------------------------------------------------------ update refuses, exempt
 ORBIT = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="orbit",
@@ -253,9 +253,9 @@ def test_update_prints_the_warnings(capsys: pytest.CaptureFixture[str], project:
     project.write_script(
         "rad",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene
 
         SCENE = Scene(name="rad", size=(96, 96), frames=[
             Pose(name="a", rotation=AxisAngle(axis=(1, 2, 0.5), angle=0.7)),
@@ -270,9 +270,9 @@ def test_update_prints_the_warnings(capsys: pytest.CaptureFixture[str], project:
 # ----------------------------------------------------------------------- a new scene
 NEW_SCENE = '''"""A new scene, written as the README says."""
 
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="tumble",

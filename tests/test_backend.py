@@ -1,4 +1,4 @@
-"""harness.backend: the OpenGL platform is chosen once, before OpenGL is imported."""
+"""harness.render.backend: the OpenGL platform is chosen once, before OpenGL is imported."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from harness.backend import BACKENDS, DEFAULT_BACKEND, default_backend, select_backend
 from harness.errors import RendererUnavailable
+from harness.render.backend import BACKENDS, DEFAULT_BACKEND, default_backend, select_backend
 from tests.conftest import ROOT
 
 
@@ -37,7 +37,7 @@ def test_selecting_before_opengl_loads_sets_the_platform(
 
 def test_once_opengl_is_loaded_another_backend_needs_a_new_process() -> None:
     code = (
-        "from harness.backend import select_backend\n"
+        "from harness.render.backend import select_backend\n"
         "select_backend('osmesa')\n"
         "import OpenGL\n"
         "select_backend('osmesa')\n"  # the same one again is fine

@@ -1,4 +1,4 @@
-"""harness.bounded_files: a FIFO, a device or a huge file is refused, never read for ever."""
+"""harness.files.bounded_files: a FIFO, a device or a huge file is refused, never read for ever."""
 
 from __future__ import annotations
 
@@ -8,7 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from harness.bounded_files import FileRefused, check_regular_file, read_bounded, sha256_bounded
+from harness.files.bounded_files import (
+    FileRefused,
+    check_regular_file,
+    read_bounded,
+    sha256_bounded,
+)
 
 
 def test_a_regular_file_is_read_and_hashed(tmp_path: Path) -> None:

@@ -1,4 +1,4 @@
-"""harness.checkbook: checks evaluated as soon as their frames render, images let go of after.
+"""harness.run.checkbook: checks evaluated as soon as their frames render, images let go of after.
 
 Rendered by :class:`tests.fakes.FakeRenderer`: nothing here needs OpenGL.
 """
@@ -9,13 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from harness.checkbook import CheckBook
-from harness.evidence import EvidenceFolder
-from harness.frames import Frame, Pose
-from harness.render import render_frames
-from harness.results import CheckResult, Status
-from harness.rotations import AxisAngle
-from harness.scene import Check, Expect, Scene, agree, differ, measure
+from harness.geometry.rotations import AxisAngle
+from harness.render.renderer import render_frames
+from harness.results.model import CheckResult, Status
+from harness.run.checkbook import CheckBook
+from harness.run.evidence import EvidenceFolder
+from harness.scene.frames import Frame, Pose
+from harness.scene.scene import Check, Expect, Scene, agree, differ, measure
 from tests.fakes import FakeRenderer
 
 AXIS = (1.0, 2.0, 0.5)

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.image_files import read_png, write_png
-from harness.loader import Suite
+from harness.files.image_files import read_png, write_png
+from harness.scene.loader import Suite
 from tests.conftest import ROOT, Project
 
 
@@ -50,9 +50,9 @@ def test_list_shows_the_first_line_of_each_description(
     project.write_script(
         "told",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene
 
         SCENE = Scene(name="told", description="  What it shows.\\n\\nMore detail.\\n",
                       frames=[Pose(name="a", rotation=AxisAngle(axis=(1, 0, 0), angle=5))])
@@ -140,7 +140,7 @@ def test_check_keeps_its_render_process_for_the_next_command_unless_it_ends_the_
 ) -> None:
     """In-process (tests, embedding callers), the next ``check`` reuses a warm child; the
     ``harness`` command lets it go as soon as its last render is done."""
-    from harness.render_process import render_process
+    from harness.render.render_process import render_process
 
     project.write_scene("tiny")
     assert run(capsys, "update", *project.args())[0] == 0
@@ -239,9 +239,9 @@ def test_update_of_one_frame_refuses_when_a_check_involving_it_fails(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
     source = """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, agree, differ
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene, agree, differ
 
         SCENE = Scene(
             name="pairs",
@@ -271,9 +271,9 @@ def test_measured_and_failing_checks_keep_both_images_and_their_diff(
     project.write_script(
         "pairs",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, agree, measure
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene, agree, measure
 
         SCENE = Scene(
             name="pairs",
@@ -407,9 +407,9 @@ def test_update_refuses_to_bless_a_scene_whose_checks_fail(
     project.write_script(
         "contradiction",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, differ
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene, differ
 
         SCENE = Scene(
             name="contradiction",
@@ -431,9 +431,9 @@ def test_nan_or_zero_axis_is_an_error_naming_scene_and_frame(
     project.write_script(
         "bad_axes",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene
 
         SCENE = Scene(
             name="bad_axes",
@@ -537,7 +537,7 @@ def test_internal_errors_are_one_line_not_a_traceback(
     def explode(*args: object, **kwargs: object) -> None:
         raise RuntimeError("simulated")
 
-    monkeypatch.setattr("harness.dispatch.run_suite", explode)
+    monkeypatch.setattr("harness.run.dispatch.run_suite", explode)
     status, out, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: RuntimeError: simulated" in err
@@ -633,7 +633,7 @@ def test_importing_the_cli_loads_nothing_heavy(tmp_path: Path) -> None:
 
 def test_list_loads_no_renderer_and_no_image_library(tmp_path: Path) -> None:
     loaded = modules_loaded_by(tmp_path, "from harness.cli import main; main(['list'])")
-    assert "harness.scene" in loaded
+    assert "harness.scene.scene" in loaded
     assert not {name.partition(".")[0] for name in loaded} & (HEAVY - {"numpy"})
 
 
@@ -642,9 +642,9 @@ def write_pair(project: Project, check: str) -> None:
     project.write_script(
         "pair",
         f"""
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene, {check}
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene, {check}
 
         SCENE = Scene(
             name="pair",
@@ -684,7 +684,7 @@ def test_a_passing_check_with_evidence_loads_no_openimageio(
     for kind in ("golden", "actual", "diff"):
         assert Path(measured[0]["evidence"][kind]).is_file()
     assert (project.out / "index.html").is_file()
-    assert "harness.report" in loaded
+    assert "harness.results.report" in loaded
     assert "OpenImageIO" not in loaded
 
 
@@ -697,13 +697,13 @@ def _made_here(capsys: pytest.CaptureFixture[str], project: Project) -> None:
     """``update`` of the committed goldens copied into ``project``, on this machine.
 
     The files record the renderer that wrote them, its CPU too
-    (:mod:`harness.provenance`).  Where this machine's renderer (asked on its
+    (:mod:`harness.render.provenance`).  Where this machine's renderer (asked on its
     own, not through ``update``) is the committed goldens', no byte changes;
     elsewhere every frame is rewritten with the same pixels, and the
     manifests change in their provenance (to this machine's) and their PNGs'
     hashes alone.
     """
-    from harness.render import shared_renderer
+    from harness.render.renderer import shared_renderer
 
     committed = project.snapshot()
     here = shared_renderer("osmesa").provenance.to_dict()

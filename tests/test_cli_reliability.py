@@ -47,8 +47,8 @@ def test_a_script_that_exits_is_an_error_and_the_run_goes_on(
 
 
 def test_check_never_passes_when_fewer_frames_were_judged_than_declared() -> None:
-    from harness.compare import Tolerance
-    from harness.results import FrameResult, RunResult, SceneResult, Status
+    from harness.results.model import FrameResult, RunResult, SceneResult, Status
+    from harness.scene.tolerance import Tolerance
 
     frame = FrameResult(scene="s", frame="a", status=Status.PASS, tolerance=Tolerance())
     short = SceneResult(scene="s", script="s.py", frames=(frame,), declared=2)
@@ -66,7 +66,7 @@ def test_a_system_exit_inside_a_command_is_not_a_pass(
     def leave(*args: object, **kwargs: object) -> None:
         raise SystemExit(0)
 
-    monkeypatch.setattr("harness.dispatch.run_suite", leave)
+    monkeypatch.setattr("harness.run.dispatch.run_suite", leave)
     status, _, err = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 2
     assert "internal error: SystemExit" in err
@@ -174,7 +174,7 @@ def test_a_full_update_removes_only_what_valid_manifests_name(
 def test_ctrl_c_during_update_says_truthfully_what_it_left(
     capsys: pytest.CaptureFixture[str], project: Project, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from harness import journal
+    from harness.store import journal
 
     project.write_scene("aaa")
     project.write_scene("bbb")
@@ -211,7 +211,7 @@ def test_ctrl_c_between_scenes_names_the_scenes_already_updated(
     """An interrupt while the second scene is under way (rendered in this process, or
     come back from a worker), after the first one's goldens landed: the line names that
     scene, not "goldens are unchanged"."""
-    from harness import dispatch, runner
+    from harness.run import dispatch, runner
 
     project.write_scene("aaa")
     project.write_scene("bbb")
@@ -251,7 +251,7 @@ def test_ctrl_c_between_scenes_names_the_scenes_already_updated(
 def test_a_second_update_refuses_in_one_line_naming_the_holder(
     capsys: pytest.CaptureFixture[str], project: Project, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from harness import lock
+    from harness.store import lock
 
     project.write_scene("tiny")
     project.golden.mkdir()
@@ -375,9 +375,9 @@ def test_a_golden_folder_that_is_a_file_is_one_line(
 # --------------------------------------------- one bad input, one error
 BAD_FRAME_SCENE = """
 import numpy as np
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="odd",
@@ -415,9 +415,9 @@ def test_numpy_scalars_as_inputs_are_recorded_as_plain_json(
         "numpy_inputs",
         """
         import numpy as np
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle
-        from harness.scene import Scene
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle
+        from harness.scene.scene import Scene
 
         SCENE = Scene(name="numpy_inputs", size=(64, 64), frames=[
             Pose(name="a", rotation=AxisAngle(axis=np.array([1.0, 2.0, 0.5]),
@@ -456,7 +456,7 @@ def test_verify_decodes_goldens_whose_hashes_were_edited_to_match(
 ) -> None:
     import hashlib
 
-    from harness.image_files import read_png, write_png
+    from harness.files.image_files import read_png, write_png
 
     project.write_scene("tiny")
     assert main(["update", *project.args()]) == 0

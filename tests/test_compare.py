@@ -1,4 +1,4 @@
-"""harness.compare: the metrics against their definitions, and the verdict rule."""
+"""harness.judge.compare: the metrics against their definitions, and the verdict rule."""
 
 from __future__ import annotations
 
@@ -9,9 +9,8 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from harness.compare import (
+from harness.judge.compare import (
     Metrics,
-    Tolerance,
     changed_box,
     classify,
     compare,
@@ -19,7 +18,8 @@ from harness.compare import (
     peak_signal_noise_ratio_where_changed,
     structural_similarity_where_changed,
 )
-from harness.image import RenderedImage
+from harness.render.image import RenderedImage
+from harness.scene.tolerance import Tolerance
 
 
 def frame(seed: int = 0, size: int = 32) -> RenderedImage:

@@ -1,4 +1,4 @@
-"""harness.cross_backend: the rule that judges EGL renders against OSMesa goldens.
+"""harness.judge.cross_backend: the rule that judges EGL renders against OSMesa goldens.
 
 The EGL renders come from a process of its own: PyOpenGL's platform is
 fixed at its first import, and this process renders with OSMesa.
@@ -15,8 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.compare import Tolerance
-from harness.cross_backend import (
+from harness.judge.cross_backend import (
     DEFAULT_RULE,
     LARGEST_SAMPLE_OFFSET_PX,
     CrossRasterizerRule,
@@ -24,8 +23,9 @@ from harness.cross_backend import (
     edge_band,
     fit_offset,
 )
-from harness.golden import GoldenStore
-from harness.image import RenderedImage
+from harness.render.image import RenderedImage
+from harness.scene.tolerance import Tolerance
+from harness.store.golden import GoldenStore
 from tests.conftest import ROOT
 
 
@@ -101,13 +101,13 @@ EGL_PROBE = """
 import json, sys
 from pathlib import Path
 import numpy as np
-from harness import matrices
+from harness.geometry import matrices
 from harness.cli import main
-from harness.golden import GoldenStore
-from harness.loader import load_suite
-from harness.render import RenderedFrame, shared_renderer
-from harness.runner import judge_frame
-from harness.variants import choose
+from harness.store.golden import GoldenStore
+from harness.scene.loader import load_suite
+from harness.render.renderer import RenderedFrame, shared_renderer
+from harness.run.runner import judge_frame
+from harness.store.variants import choose
 
 root, out = Path(sys.argv[1]), sys.argv[2]
 status = main(["check", "spin", "double_cover", "--backend", "egl", "--out", out,

@@ -9,7 +9,7 @@ import pytest
 
 from harness.cli import main
 from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
-from harness.image_files import read_png, write_png
+from harness.files.image_files import read_png, write_png
 
 GOLDEN = Path(__file__).resolve().parent.parent / "golden" / "spin"
 

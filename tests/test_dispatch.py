@@ -1,4 +1,4 @@
-"""harness.dispatch through ``harness check/update -j N``: the same results as in one process.
+"""harness.run.dispatch through ``harness check/update -j N``: the same results as in one process.
 
 Workers are spawned processes; each test that uses them pays for their start.
 """
@@ -15,9 +15,9 @@ from harness.cli import main
 from tests.conftest import Project, comparable
 
 LINKED = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene, agree, differ, measure
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene, agree, differ, measure
 
 SCENE = Scene(
     name="linked",
@@ -35,9 +35,9 @@ SCENE = Scene(
 CRASHING = """
 import os, signal
 from dataclasses import dataclass
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 @dataclass(frozen=True, kw_only=True)
 class Crash(Pose):
@@ -56,10 +56,10 @@ SCENE = Scene(
 KILLING_THE_RENDERER = """
 import os, signal
 from dataclasses import dataclass
-from harness.frames import Pose
-from harness.render_process import render_process
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.render.render_process import render_process
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 @dataclass(frozen=True, kw_only=True)
 class Kill(Pose):
@@ -79,9 +79,9 @@ SCENE = Scene(
 HANGING = """
 import time
 from dataclasses import dataclass
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 @dataclass(frozen=True, kw_only=True)
 class Slow(Pose):

@@ -1,4 +1,4 @@
-"""harness.evidence: the --out folder, refused unless it is ours, and the images left in it."""
+"""harness.run.evidence: the --out folder, refused unless it is ours, and the images left in it."""
 
 from __future__ import annotations
 
@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from harness.compare import Tolerance, diff_image
 from harness.errors import UsageError
-from harness.evidence import EvidenceFolder
-from harness.image import RenderedImage
-from harness.image_files import read_exr, read_png, write_png
-from harness.out_folder import MARKER
+from harness.files.image_files import read_exr, read_png, write_png
+from harness.files.out_folder import MARKER
+from harness.judge.compare import diff_image
+from harness.render.image import RenderedImage
+from harness.run.evidence import EvidenceFolder
+from harness.scene.tolerance import Tolerance
 
 
 def image(value: int) -> RenderedImage:
@@ -146,7 +147,7 @@ def test_equal_pixels_of_another_image_are_written_again(tmp_path: Path) -> None
 def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The byte thread writes them (harness.background); finish waits, and raises what a
+    """The byte thread writes them (harness.render.background); finish waits, and raises what a
     write raised."""
     import threading
 
@@ -160,7 +161,7 @@ def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
             raise OSError(28, "No space left on device")
         write_quick_png(path, pixels)
 
-    monkeypatch.setattr("harness.evidence.write_quick_png", recording)
+    monkeypatch.setattr("harness.run.evidence.write_quick_png", recording)
     folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
     folder.reset()
     found = folder.pair("spin", "a__vs__b", image(150), image(100), Tolerance())

@@ -1,4 +1,4 @@
-"""harness.explain: failures that say which inputs changed and which object moved.
+"""harness.judge.explain: failures that say which inputs changed and which object moved.
 
 The scenarios are the issue's: an Euler angle changed from 10 to 10.5 and the
 pivot moved, a pivot moved along the rotation axis (only the marker moves:
@@ -15,17 +15,17 @@ import numpy as np
 import pytest
 
 from harness.cli import main
-from harness.compare import Tolerance
-from harness.explain import Explanation, InputChange, Moved, input_changes, moved_objects
-from harness.image import RenderedImage
-from harness.image_files import read_png, write_png
-from harness.render import BACKGROUND, CUBE, MARKER
+from harness.files.image_files import read_png, write_png
+from harness.judge.explain import Explanation, InputChange, Moved, input_changes, moved_objects
+from harness.render.image import RenderedImage
+from harness.render.renderer import BACKGROUND, CUBE, MARKER
+from harness.scene.tolerance import Tolerance
 from tests.conftest import Project
 
 EULER_SCENE = """
-from harness.frames import Pose
-from harness.rotations import Euler
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import Euler
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="turn",
@@ -39,9 +39,9 @@ SCENE = Scene(
 
 # The pivot sits outside the cube, so its marker shows; it moves along the y axis.
 AXIS_SCENE = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene
 
 SCENE = Scene(
     name="marker",
@@ -210,6 +210,6 @@ def test_a_passing_frame_is_never_segmented(
     def forbidden(*args: object) -> None:
         raise AssertionError("segmented on the passing path")
 
-    monkeypatch.setattr("harness.render_process.RenderProcess.segment", forbidden)
+    monkeypatch.setattr("harness.render.render_process.RenderProcess.segment", forbidden)
     assert main(["check", *project.args("--out", str(project.out))]) == 0
     capsys.readouterr()

@@ -1,13 +1,13 @@
-"""harness.frames: every representation's pose, numerically, before anything is rendered."""
+"""harness.scene.frames: every representation's pose, numerically, before anything is rendered."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from harness.frames import Composed, Difference, DoubleCover, Frame, Interpolated, Pose
-from harness.loader import Suite
-from harness.rotations import AxisAngle, Euler
+from harness.geometry.rotations import AxisAngle, Euler
+from harness.scene.frames import Composed, Difference, DoubleCover, Frame, Interpolated, Pose
+from harness.scene.loader import Suite
 
 TURN = AxisAngle(axis=(1, 2, 0.5), angle=70)
 OTHER = Euler(x=20, y=-35, z=110)

@@ -1,4 +1,4 @@
-"""harness.github: the summary and annotations, from the results document of hand-made results."""
+"""harness.results.github: the summary and annotations, from the results document of hand-made results."""
 
 from __future__ import annotations
 
@@ -6,10 +6,18 @@ import math
 from pathlib import Path
 from typing import Any
 
-from harness.compare import Metrics, Tolerance
-from harness.github import error_annotations, markdown, publish
-from harness.results import CheckResult, FrameResult, RunResult, SceneResult, Status, run_to_json
-from harness.scene import Expect, ImageRef
+from harness.judge.compare import Metrics
+from harness.results.github import error_annotations, markdown, publish
+from harness.results.model import (
+    CheckResult,
+    FrameResult,
+    RunResult,
+    SceneResult,
+    Status,
+    run_to_json,
+)
+from harness.scene.scene import Expect, ImageRef
+from harness.scene.tolerance import Tolerance
 
 METRICS = Metrics(
     differing_pixels=12,

@@ -1,4 +1,4 @@
-"""harness.golden: where goldens live, the manifest, the fast path and atomic updates."""
+"""harness.store.golden: where goldens live, the manifest, the fast path and atomic updates."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import journal
-from harness.compare import Tolerance
 from harness.errors import GoldenError
-from harness.golden import MANIFEST, GoldenStore, SceneUpdate, UpdateOutcome
-from harness.image import RenderedImage
-from harness.provenance import Provenance
+from harness.render.image import RenderedImage
+from harness.render.provenance import Provenance
+from harness.scene.tolerance import Tolerance
+from harness.store import journal
+from harness.store.golden import MANIFEST, GoldenStore, SceneUpdate, UpdateOutcome
 
 PROVENANCE = Provenance(
     backend="osmesa", gl_renderer="llvmpipe", gl_version="4.5 Mesa 22.3.6", mesa_version="22.3.6",

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import heap
+from harness.render import heap
 
 ROOT = Path(__file__).resolve().parent.parent
 GLIBC = heap._glibc()
@@ -20,7 +20,7 @@ UNTUNED = {name: value for name, value in os.environ.items() if name not in MALL
 FRAMES = """
 import resource, sys
 import numpy as np
-from harness.heap import keep_freed_memory
+from harness.render.heap import keep_freed_memory
 if sys.argv[1] == "keep":
     assert keep_freed_memory()
 def frame():

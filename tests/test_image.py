@@ -1,4 +1,4 @@
-"""harness.image: a rendered frame and the hashes of its pixels."""
+"""harness.render.image: a rendered frame and the hashes of its pixels."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pickle
 
 import numpy as np
 
-from harness.image import RenderedImage
+from harness.render.image import RenderedImage
 
 
 def rendered(seed: int) -> RenderedImage:

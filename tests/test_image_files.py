@@ -1,4 +1,4 @@
-"""harness.image_files: OpenImageIO round trips and named errors."""
+"""harness.files.image_files: OpenImageIO round trips and named errors."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness.errors import ImageFileError
-from harness.image_files import read_exr, read_png, write_exr, write_png
+from harness.files.image_files import read_exr, read_png, write_exr, write_png
 
 
 def test_png_round_trip_keeps_pixels_and_metadata(tmp_path: Path) -> None:

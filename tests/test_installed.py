@@ -1,4 +1,4 @@
-"""harness.installed: an old PyOpenGL (pyrender's pin) stops the harness with the fix."""
+"""harness.render.installed: an old PyOpenGL (pyrender's pin) stops the harness with the fix."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import pytest
 
 from harness.cli import main
 from harness.errors import RendererUnavailable
-from harness.installed import require_pyopengl
-from harness.render import PyrenderRenderer
+from harness.render.installed import require_pyopengl
+from harness.render.renderer import PyrenderRenderer
 
 
 @pytest.mark.parametrize("version", ["3.1.0", "3.1.4", "2.0", "3.0.9"])
@@ -31,8 +31,8 @@ def test_the_cli_stops_with_one_line(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     # a fresh renderer (not the process's shared one, which exists already) checks first
-    monkeypatch.setattr("harness.render.shared_renderer", PyrenderRenderer)
-    monkeypatch.setattr("harness.installed.metadata.version", lambda name: "3.1.0")
+    monkeypatch.setattr("harness.render.renderer.shared_renderer", PyrenderRenderer)
+    monkeypatch.setattr("harness.render.installed.metadata.version", lambda name: "3.1.0")
     assert main(["render", "spin", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err == (

@@ -1,4 +1,4 @@
-"""harness.invocation: hints that work when pasted, run here as a person would run them."""
+"""harness.run.invocation: hints that work when pasted, run here as a person would run them."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
-from harness.invocation import Invocation, program_as_invoked, python_m_harness
+from harness.run.invocation import Invocation, program_as_invoked, python_m_harness
 from tests.conftest import ROOT, Project
 
 

@@ -1,10 +1,10 @@
-"""harness.jobs: how many workers ``-j`` means."""
+"""harness.run.jobs: how many workers ``-j`` means."""
 
 from __future__ import annotations
 
 import os
 
-from harness.jobs import worker_count
+from harness.run.jobs import worker_count
 
 
 def test_zero_means_one_worker_per_core() -> None:

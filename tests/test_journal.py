@@ -1,4 +1,4 @@
-"""harness.journal: a scene's update is one atomic step, under faults, kills and concurrency.
+"""harness.store.journal: a scene's update is one atomic step, under faults, kills and concurrency.
 
 Every test ends by asking :func:`scene_state`, which accepts a scene folder
 only if it is wholly one version: exactly the files its manifest names,
@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import journal
-from harness.compare import Tolerance
-from harness.golden import MANIFEST, GoldenStore, SceneUpdate, remove_scene
-from harness.image import RenderedImage
-from harness.lock import LockHeld, golden_lock
+from harness.render.image import RenderedImage
+from harness.scene.tolerance import Tolerance
+from harness.store import journal
+from harness.store.golden import MANIFEST, GoldenStore, SceneUpdate, remove_scene
+from harness.store.lock import LockHeld, golden_lock
 from tests.test_golden import PROVENANCE
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -161,8 +161,8 @@ def test_a_fault_while_a_scene_is_removed_leaves_it_whole_or_gone(
 KILLED_UPDATE = """
 import os, sys
 from pathlib import Path
-from harness import journal
-from harness.golden import GoldenStore
+from harness.store import journal
+from harness.store.golden import GoldenStore
 from tests.test_journal import NEW, no_exchange, write
 
 root, mode, step = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
@@ -227,7 +227,7 @@ def test_a_reader_holds_the_old_folder_until_it_is_done(tmp_path: Path) -> None:
                 """
                 import sys, time
                 from pathlib import Path
-                from harness.golden import GoldenStore
+                from harness.store.golden import GoldenStore
                 store = GoldenStore(Path(sys.argv[1]))
                 with store.reading("scene"):
                     print("reading", flush=True)
@@ -254,9 +254,9 @@ def test_a_reader_holds_the_old_folder_until_it_is_done(tmp_path: Path) -> None:
 CONCURRENT_WRITER = """
 import sys
 from pathlib import Path
-from harness import journal
-from harness.golden import GoldenStore
-from harness.lock import golden_lock, LockHeld
+from harness.store import journal
+from harness.store.golden import GoldenStore
+from harness.store.lock import golden_lock, LockHeld
 from tests.test_journal import NEW, OLD, write
 
 root, version = Path(sys.argv[1]), sys.argv[2]
@@ -274,7 +274,7 @@ print(refused)
 CONCURRENT_READER = """
 import sys, time
 from pathlib import Path
-from harness.golden import GoldenStore
+from harness.store.golden import GoldenStore
 from tests.test_journal import scene_state
 
 store, seen = GoldenStore(Path(sys.argv[1])), set()

@@ -1,4 +1,4 @@
-"""harness.json_values: numpy and tuples in, plain JSON out; what has no JSON form is named."""
+"""harness.store.json_values: numpy and tuples in, plain JSON out; what has no JSON form is named."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness.errors import SceneError
-from harness.json_values import plain_json
+from harness.store.json_values import plain_json
 
 
 def test_numpy_scalars_arrays_and_tuples_become_plain_json() -> None:

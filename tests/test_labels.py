@@ -1,13 +1,13 @@
-"""harness.labels: a result and its record in results.json have the same label."""
+"""harness.results.labels: a result and its record in results.json have the same label."""
 
 from __future__ import annotations
 
 import json
 
-from harness.compare import Tolerance
-from harness.labels import record_label
-from harness.results import CheckResult, FrameResult, Status
-from harness.scene import Expect, ImageRef
+from harness.results.labels import record_label
+from harness.results.model import CheckResult, FrameResult, Status
+from harness.scene.scene import Expect, ImageRef
+from harness.scene.tolerance import Tolerance
 
 
 def test_a_frame_record_is_labelled_as_its_result() -> None:

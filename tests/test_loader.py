@@ -1,4 +1,4 @@
-"""harness.loader: scene scripts, and every way one can be broken."""
+"""harness.scene.loader: scene scripts, and every way one can be broken."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from harness.errors import SceneError
-from harness.loader import Suite, load_scene, load_suite
+from harness.scene.loader import Suite, load_scene, load_suite
 from tests.conftest import ROOT, Project
 
 
@@ -29,7 +29,7 @@ def test_project_scenes_all_load(suite: Suite) -> None:
         ("SCENE = 42\n", r"must assign a harness\.scene\.Scene to SCENE, found int"),
         ("x = 1\n", r"found NoneType"),
         (
-            "from harness.scene import Scene\nSCENE = Scene(name='bad', frames=[])\n",
+            "from harness.scene.scene import Scene\nSCENE = Scene(name='bad', frames=[])\n",
             r"bad\.py: scene 'bad': has no frames",
         ),
     ],

@@ -1,4 +1,4 @@
-"""harness.manifest_schema: anything but a manifest of the declared shape is refused by name."""
+"""harness.store.manifest: anything but a manifest of the declared shape is refused by name."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from harness.manifest_schema import ManifestInvalid, parse_manifest, validate_manifest
+from harness.store.manifest import ManifestInvalid, parse_manifest, validate_manifest
 
 SHA = "0" * 64
 ENTRY = {"color_sha256": SHA, "depth_sha256": SHA, "png_sha256": SHA, "exr_sha256": SHA,

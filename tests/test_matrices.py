@@ -1,4 +1,4 @@
-"""harness.matrices against scipy and trimesh, and against the quaternion path."""
+"""harness.geometry.matrices against scipy and trimesh, and against the quaternion path."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
-from harness import matrices, quaternion
-from harness.matrices import (
+from harness.geometry import matrices, quaternion
+from harness.geometry.matrices import (
     axis_angle_from_matrix,
     basis_slerp,
     gram_schmidt,
@@ -27,8 +27,8 @@ from harness.matrices import (
     rotation_angle,
     translation,
 )
-from harness.quaternion import Quaternion, nlerp, slerp
-from harness.types import FloatArray
+from harness.geometry.quaternion import Quaternion, nlerp, slerp
+from harness.geometry.types import FloatArray
 from tests.strategies import angles, axes, degrees, points, random_unit, unit_quaternions
 
 TOL = 1e-12
@@ -37,8 +37,8 @@ ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 
 def test_matrix_path_never_imports_the_quaternion_path() -> None:
     code = (
-        "import sys, harness.matrices; "
-        "bad = [m for m in sys.modules if m.startswith('harness.quaternion')]; "
+        "import sys, harness.geometry.matrices; "
+        "bad = [m for m in sys.modules if m.startswith('harness.geometry.quaternion')]; "
         "sys.exit(1 if bad else 0)"
     )
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
@@ -156,7 +156,7 @@ def test_rotation_angle_broadcasts() -> None:
 def test_the_angle_of_one_matrix_is_the_same_bits_as_numpy_s_reductions_give() -> None:
     """One matrix goes through a float path (rotation gaps, one per check); it must give
     the bits of the array path, which reduces with numpy."""
-    from harness.matrices import _skew_sine_cosine
+    from harness.geometry.matrices import _skew_sine_cosine
 
     rng = np.random.default_rng(11)
     count = 4000

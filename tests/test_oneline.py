@@ -1,4 +1,4 @@
-"""harness.oneline: whatever a message holds, it prints as one line."""
+"""harness.results.oneline: whatever a message holds, it prints as one line."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import tests.strategies  # noqa: F401  (loads the project's Hypothesis profile)
-from harness.oneline import one_line
+from harness.results.oneline import one_line
 
 
 def test_line_breaks_collapse_and_control_characters_are_escaped() -> None:

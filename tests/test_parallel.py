@@ -1,4 +1,4 @@
-"""harness.parallel: how a worker starts (running tasks in workers: tests/test_dispatch.py)."""
+"""harness.run.parallel: how a worker starts (running tasks in workers: tests/test_dispatch.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 def test_a_worker_starts_on_its_backend_with_a_heap_that_keeps_freed_memory(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    import harness.parallel as parallel
+    import harness.run.parallel as parallel
 
     calls: list[str] = []
     monkeypatch.setattr(parallel, "select_backend", lambda backend: calls.append(backend))

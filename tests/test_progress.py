@@ -1,12 +1,12 @@
-"""harness.progress: off a terminal, a flushed line per scene; quiet prints nothing."""
+"""harness.cli.progress: off a terminal, a flushed line per scene; quiet prints nothing."""
 
 from __future__ import annotations
 
 import io
 
-from harness.compare import Tolerance
-from harness.progress import Progress, scene_line
-from harness.results import FrameResult, SceneResult, Status
+from harness.cli.progress import Progress, scene_line
+from harness.results.model import FrameResult, SceneResult, Status
+from harness.scene.tolerance import Tolerance
 
 
 def scene(*statuses: Status) -> SceneResult:

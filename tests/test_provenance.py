@@ -1,7 +1,7 @@
-"""harness.provenance: the record of where pixels came from, and how two records differ.
+"""harness.render.provenance: the record of where pixels came from, and how two records differ.
 
 Reading the GL strings needs a live context: tests/test_render.py checks
-:func:`~harness.provenance.collect_provenance` through a real renderer.
+:func:`~harness.render.provenance.collect_provenance` through a real renderer.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from harness import provenance
-from harness.provenance import Provenance
+from harness.render import provenance
+from harness.render.provenance import Provenance
 
 MADE = Provenance(
     backend="osmesa", gl_renderer="llvmpipe (LLVM 15.0.6, 256 bits)",

@@ -1,4 +1,4 @@
-"""harness.pytest_plugin, run by a real pytest in a scratch project.
+"""harness.pytest_plugin.plugin, run by a real pytest in a scratch project.
 
 The inner pytest runs in a separate (spawned) process: its renderer must
 not share this one, and a fork of a process with an llvmpipe context hangs.
@@ -85,7 +85,7 @@ def test_options_point_at_other_folders(scratch: Path) -> None:
 
 def test_importing_harness_never_imports_pytest_or_opengl() -> None:
     code = (
-        "import sys, harness, harness.quaternion, harness.matrices, harness.runner, harness.cli; "
+        "import sys, harness, harness.geometry.quaternion, harness.geometry.matrices, harness.run.runner, harness.cli; "
         "bad = [m for m in ('pytest', 'OpenGL', 'pyrender') if m in sys.modules]; "
         "print(bad); sys.exit(1 if bad else 0)"
     )
@@ -99,8 +99,8 @@ def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> No
     """An xdist controller loads the plugin but collects and runs nothing: it starts its
     workers without paying for numpy or the harness's modules (about 0.25 s)."""
     code = (
-        "import sys, harness.pytest_plugin, harness.out_folder; "  # what configure imports
-        "bad = [m for m in ('numpy', 'harness.dispatch', 'harness.report') if m in sys.modules]; "
+        "import sys, harness.pytest_plugin.plugin, harness.files.out_folder; "  # what configure imports
+        "bad = [m for m in ('numpy', 'harness.run.dispatch', 'harness.results.report') if m in sys.modules]; "
         "print(bad); sys.exit(1 if bad else 0)"
     )
     result = subprocess.run(
@@ -110,9 +110,9 @@ def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> No
 
 
 LINKED = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene, agree, measure
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene, agree, measure
 
 SCENE = Scene(
     name="linked",

@@ -1,4 +1,4 @@
-"""harness.quaternion against scipy's Rotation and trimesh.transformations, and its own algebra."""
+"""harness.geometry.quaternion against scipy's Rotation and trimesh.transformations, and its own algebra."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from harness.quaternion import Quaternion, difference, nlerp, rotation_about, slerp
+from harness.geometry.quaternion import Quaternion, difference, nlerp, rotation_about, slerp
 from tests.strategies import angles, axes, degrees, points, random_unit, unit_quaternions
 
 TOL = 1e-12

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.image_files import read_png
+from harness.files.image_files import read_png
 from harness.quick_png import png_bytes, write_quick_png
 
 

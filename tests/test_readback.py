@@ -1,4 +1,4 @@
-"""harness.readback: colour and depth read back bit for bit as pyrender reads them."""
+"""harness.render.readback: colour and depth read back bit for bit as pyrender reads them."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from harness import matrices
-from harness.readback import linear_depth, read_back_directly
-from harness.render import PyrenderRenderer, shared_renderer
+from harness.geometry import matrices
+from harness.render.readback import linear_depth, read_back_directly
+from harness.render.renderer import PyrenderRenderer, shared_renderer
 from tests.conftest import ROOT
 
 
@@ -102,7 +102,7 @@ def test_egl_framebuffers_read_the_depth_pyrender_reads() -> None:
         """
         import os
         os.environ["PYOPENGL_PLATFORM"] = "egl"
-        from harness.render import shared_renderer
+        from harness.render.renderer import shared_renderer
         from tests.test_readback import placements, pyrender_s_own_readback, read_into, renders
         gl = shared_renderer("egl")
         for transform, pivot in placements():

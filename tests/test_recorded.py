@@ -1,4 +1,4 @@
-"""harness.recorded: every frame of the suite rebuilds from its recorded inputs."""
+"""harness.scene.recorded: every frame of the suite rebuilds from its recorded inputs."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from harness.loader import Suite
-from harness.recorded import NotRebuildable, frame_from_inputs
+from harness.scene.loader import Suite
+from harness.scene.recorded import NotRebuildable, frame_from_inputs
 
 
 def test_every_suite_frame_rebuilds_with_the_same_transforms(suite: Suite) -> None:

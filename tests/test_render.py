@@ -1,4 +1,4 @@
-"""harness.render, harness.stage and harness.provenance: real OSMesa renders."""
+"""harness.render.renderer, harness.render.stage and harness.render.provenance: real OSMesa renders."""
 
 from __future__ import annotations
 
@@ -10,15 +10,14 @@ from collections.abc import Iterable, Iterator
 import numpy as np
 import pytest
 
-from harness import matrices
-from harness.backend import select_backend
-from harness.compare import Tolerance, compare
 from harness.errors import RendererUnavailable
-from harness.frames import Pose
-from harness.golden import GoldenStore
-from harness.image import RenderedImage
-from harness.loader import Suite
-from harness.render import (
+from harness.geometry import matrices
+from harness.geometry.rotations import AxisAngle, Euler
+from harness.geometry.types import FloatArray
+from harness.judge.compare import compare
+from harness.render.backend import select_backend
+from harness.render.image import RenderedImage
+from harness.render.renderer import (
     BACKGROUND,
     CUBE,
     MARKER,
@@ -27,10 +26,12 @@ from harness.render import (
     render_frames,
     shared_renderer,
 )
-from harness.rotations import AxisAngle, Euler
-from harness.scene import Scene
-from harness.stage import FACE_COLORS
-from harness.types import FloatArray
+from harness.render.stage import FACE_COLORS
+from harness.scene.frames import Pose
+from harness.scene.loader import Suite
+from harness.scene.scene import Scene
+from harness.scene.tolerance import Tolerance
+from harness.store.golden import GoldenStore
 from tests.fakes import FakeRenderer
 
 PIVOT = (0.2, -0.1, 0.1)
@@ -129,10 +130,11 @@ EGL_PROBE = textwrap.dedent(
     """
     import sys
     from pathlib import Path
-    from harness.loader import load_scene
-    from harness.golden import GoldenStore
-    from harness.compare import Tolerance, compute_metrics
-    from harness.render import render_frames, shared_renderer
+    from harness.scene.loader import load_scene
+    from harness.store.golden import GoldenStore
+    from harness.judge.compare import compute_metrics
+    from harness.scene.tolerance import Tolerance
+    from harness.render.renderer import render_frames, shared_renderer
     scene = load_scene(Path("scenes/spin.py"))
     store = GoldenStore(Path("golden"))
     worst = 0.0

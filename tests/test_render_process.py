@@ -1,4 +1,4 @@
-"""harness.render_process: the renders of a child process, byte for byte, ahead of the judging."""
+"""harness.render.render_process: the renders of a child process, byte for byte, ahead of the judging."""
 
 from __future__ import annotations
 
@@ -20,12 +20,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from harness import matrices
-from harness import render_process as render_process_module
 from harness.errors import RendererUnavailable, RenderFailed
-from harness.image import RenderedImage
-from harness.render import PyrenderRenderer, RenderRequest, shared_renderer
-from harness.render_process import (
+from harness.geometry import matrices
+from harness.render import render_process as render_process_module
+from harness.render.image import RenderedImage
+from harness.render.render_process import (
     ANSWERS_AT_ONCE,
     RenderProcess,
     _Child,
@@ -35,6 +34,7 @@ from harness.render_process import (
     end_render_processes,
     render_process,
 )
+from harness.render.renderer import PyrenderRenderer, RenderRequest, shared_renderer
 from harness.timeout import WorkTimedOut, deadline
 from tests.conftest import ROOT
 
@@ -390,7 +390,7 @@ def test_a_terminal_s_ctrl_c_as_the_child_starts_is_this_process_s_alone() -> No
     script = textwrap.dedent(
         """
         import os, signal
-        from harness.render_process import render_process
+        from harness.render.render_process import render_process
         signal.signal(signal.SIGINT, lambda *_: None)  # handled here (not ignored, which
         # a child would inherit): the child starts with the default, fatal one
         process = render_process("osmesa")
@@ -429,7 +429,7 @@ def test_the_child_ends_itself_when_this_process_ends_however_it_ends() -> None:
     script = textwrap.dedent(
         """
         import os
-        from harness.render_process import render_process
+        from harness.render.render_process import render_process
         process = render_process("osmesa")
         print(process.provenance.backend, process._child.process.pid, flush=True)
         os.kill(os.getpid(), 9)
@@ -506,7 +506,7 @@ def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
 
 
 def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
-    from harness.render_process import _same
+    from harness.render.render_process import _same
 
     depth = np.zeros((5, 7), np.float32)
     assert _same(depth, depth.copy())
@@ -573,7 +573,7 @@ def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
 def stage_arrays() -> list[bytes]:
     """Every array pyrender is given for the stage, node by node (each primitive's
     positions, normals, colours and indices, and the node's pose), in a fixed order."""
-    from harness.stage import Stage
+    from harness.render.stage import Stage
 
     stage = Stage()
     nodes = []
@@ -600,11 +600,11 @@ def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this
         textwrap.dedent(
             f"""
             import importlib.util, pickle, sys
-            from harness.render_process import _warm_up
+            from harness.render.render_process import _warm_up
             _warm_up("osmesa")
             import numpy as np
             import pyrender
-            from harness.render import shared_renderer
+            from harness.render.renderer import shared_renderer
             from tests.test_render_process import stage_arrays
             assert "pyglet" not in sys.modules, "pyglet was imported"
             assert sys.modules["scipy"] is None, "scipy was imported"

@@ -19,9 +19,9 @@ import pytest
 from PIL import Image
 
 from harness.cli import main
-from harness.report import build_report, read_results
-from harness.report.cards import ORDER
-from harness.report.files import read_rgb
+from harness.results.report import build_report, read_results
+from harness.results.report.cards import ORDER
+from harness.results.report.files import read_rgb
 from tests.report_project import HOSTILE, HOSTILE_FILE, failing_run
 
 CHROMIUM = Path("/usr/bin/chromium")

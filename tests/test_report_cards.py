@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from harness.errors import UsageError
-from harness.report.cards import ORDER, Report, build_view
-from harness.report.explanations import InputChange
-from harness.report.files import write_rgb
-from harness.report.sources import ResultsFile, read_results
+from harness.results.report.cards import ORDER, Report, build_view
+from harness.results.report.explanations import InputChange
+from harness.results.report.files import write_rgb
+from harness.results.report.sources import ResultsFile, read_results
 from tests.report_project import failing_run
 
 TOLERANCE = {"color_threshold": 8, "max_differing_pixels": 0, "max_depth_error": 1e-4}

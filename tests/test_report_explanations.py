@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from harness.report.explanations import ExplanationView, InputChange, explanation_view
+from harness.results.report.explanations import ExplanationView, InputChange, explanation_view
 
 
 def test_inputs_and_provenance_changes_are_kept_with_their_values_as_json() -> None:

@@ -7,7 +7,14 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.report.files import data_uri, png_bytes, png_size, read_depth, read_rgb, write_rgb
+from harness.results.report.files import (
+    data_uri,
+    png_bytes,
+    png_size,
+    read_depth,
+    read_rgb,
+    write_rgb,
+)
 
 
 def test_a_written_picture_reads_back_pixel_for_pixel(tmp_path: Path) -> None:

@@ -1,13 +1,14 @@
-"""harness.report_lines: a failure as a headline and details; measured checks as a table."""
+"""harness.results.text: a failure as a headline and details; measured checks as a table."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from harness.compare import Metrics, Tolerance
-from harness.report_lines import measured_table, problem_lines, report_lines
-from harness.results import CheckResult, Evidence, FrameResult, RunResult, SceneResult, Status
-from harness.scene import Expect, ImageRef
+from harness.judge.compare import Metrics
+from harness.results.model import CheckResult, Evidence, FrameResult, RunResult, SceneResult, Status
+from harness.results.text import measured_table, problem_lines, report_lines
+from harness.scene.scene import Expect, ImageRef
+from harness.scene.tolerance import Tolerance
 
 METRICS = Metrics(
     differing_pixels=536, differing_fraction=0.00818, coverage_mismatch=0, max_color_error=245,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from harness.report.metric_rows import metric_rows
+from harness.results.report.metric_rows import metric_rows
 
 TOLERANCE = {"color_threshold": 8, "max_differing_pixels": 0, "max_depth_error": 1e-4}
 METRICS = {

@@ -9,7 +9,7 @@ from urllib.parse import unquote
 
 import pytest
 
-from harness.report import build_report, read_results
+from harness.results.report import build_report, read_results
 from tests.report_project import HOSTILE, HOSTILE_FILE, failing_run
 
 

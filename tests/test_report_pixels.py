@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.report.files import read_depth, read_rgb
-from harness.report.pixels import (
+from harness.results.report.files import read_depth, read_rgb
+from harness.results.report.pixels import (
     MIN_TINT,
     Cluster,
     clusters,

@@ -1,4 +1,4 @@
-"""harness.report.precompiled: the committed compiled templates are fresh, used, and never stale."""
+"""harness.results.report.precompiled: the committed compiled templates are fresh, used, and never stale."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ from pathlib import Path
 import jinja2
 import pytest
 
-from harness.report import read_results
-from harness.report.cards import build_view
-from harness.report.page import _environment, source_environment
-from harness.report.precompiled import PrecompiledLoader, compile_all, read_compiled
+from harness.results.report import read_results
+from harness.results.report.cards import build_view
+from harness.results.report.page import _environment, source_environment
+from harness.results.report.precompiled import PrecompiledLoader, compile_all, read_compiled
 from tests.report_project import failing_run
 
 
@@ -25,7 +25,7 @@ def page(environment: jinja2.Environment, run: Path) -> str:
 
 
 def test_the_committed_compiled_templates_are_those_of_the_templates() -> None:
-    """If this fails, a template was edited: ``python -m harness.report.precompiled``."""
+    """If this fails, a template was edited: ``python -m harness.results.report.precompiled``."""
     assert read_compiled() == compile_all(source_environment())
 
 

@@ -1,4 +1,4 @@
-"""harness.results: the typed records, their summary, and results.json as a golden document.
+"""harness.results.model: the typed records, their summary, and results.json as a golden document.
 
 The golden documents are runs of a scratch scene set through the real runner
 with :class:`tests.fakes.FakeRenderer` (no OpenGL): every frame status (pass,
@@ -19,12 +19,9 @@ from typing import Any
 
 import pytest
 
-from harness.compare import Metrics, Tolerance
-from harness.evidence import EvidenceFolder
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.golden import GoldenStore, UpdateOutcome
-from harness.loader import load_suite
-from harness.results import (
+from harness.judge.compare import Metrics
+from harness.results.model import (
     SCHEMA_VERSION,
     CheckResult,
     Evidence,
@@ -37,16 +34,20 @@ from harness.results import (
     summary_lines,
     write_results,
 )
-from harness.runner import run_check, run_update
-from harness.scene import Expect, ImageRef
+from harness.run.evidence import EvidenceFolder
+from harness.run.runner import run_check, run_update
+from harness.scene.loader import load_suite
+from harness.scene.scene import Expect, ImageRef
+from harness.scene.tolerance import Tolerance
+from harness.store.golden import GoldenStore, UpdateOutcome
 from tests import golden_data
 from tests.conftest import Project
 from tests.fakes import FAKE_PROVENANCE, FakeRenderer
 
 HEADER = """
-from harness.frames import Composed, Pose
-from harness.rotations import AxisAngle, Euler
-from harness.scene import Scene, agree, differ, measure
+from harness.scene.frames import Composed, Pose
+from harness.geometry.rotations import AxisAngle, Euler
+from harness.scene.scene import Scene, agree, differ, measure
 
 AXIS = (1.0, 2.0, 0.5)
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from harness.results_schema import ResultsInvalid, read_results_document, validate_results
+from harness.results.reader import ResultsInvalid, read_results_document, validate_results
 
 DATA = Path(__file__).parent / "data"
 

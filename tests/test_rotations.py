@@ -1,4 +1,4 @@
-"""harness.rotations: the inputs scenes write, built on each path on its own."""
+"""harness.geometry.rotations: the inputs scenes write, built on each path on its own."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation as ScipyRotation
 
-from harness.rotations import AxisAngle, Euler, Rotation
+from harness.geometry.rotations import AxisAngle, Euler, Rotation
 
 TOL = 1e-12
 

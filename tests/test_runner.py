@@ -1,4 +1,4 @@
-"""harness.runner: the judging path of ``harness check``, against perturbed renders,
+"""harness.run.runner: the judging path of ``harness check``, against perturbed renders,
 and the check and update logic against a fake renderer.
 
 The perturbations are the regressions the harness exists to catch: every
@@ -17,20 +17,20 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from harness import matrices
-from harness.audit import perturbations
 from harness.cli import main
-from harness.compare import rejections
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.golden import GoldenStore, UpdateOutcome
-from harness.image import RenderedImage
-from harness.loader import LoadedScene, Suite, load_suite
-from harness.provenance import Provenance
-from harness.render import Labels, RenderedFrame, Size, render_frames, shared_renderer
-from harness.results import RunResult, SceneResult, Status, summary_lines
-from harness.runner import check_scene, judge_frame, run_check, run_update
-from harness.scene import Scene
-from harness.types import FloatArray, Vector
+from harness.geometry import matrices
+from harness.geometry.types import FloatArray, Vector
+from harness.judge.audit import perturbations
+from harness.judge.compare import rejections
+from harness.render.image import RenderedImage
+from harness.render.provenance import Provenance
+from harness.render.renderer import Labels, RenderedFrame, Size, render_frames, shared_renderer
+from harness.results.model import RunResult, SceneResult, Status, summary_lines
+from harness.run.runner import check_scene, judge_frame, run_check, run_update
+from harness.scene.loader import LoadedScene, Suite, load_suite
+from harness.scene.scene import Scene
+from harness.store.golden import GoldenStore, UpdateOutcome
 from tests.conftest import ROOT, Project
 from tests.fakes import FAKE_PROVENANCE, FakeRenderer
 
@@ -88,7 +88,7 @@ def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
 ) -> None:
     """x ↦ R(x − r) + r moves by (I − R)·δ when r moves by δ: nothing to see when that is 0.
 
-    Which shifts cannot be seen is the audit's call (:func:`harness.audit.perturbations`),
+    Which shifts cannot be seen is the audit's call (:func:`harness.judge.audit.perturbations`),
     and the committed manifests record the same; every other shift, along the three axes
     and two random directions, fails.
     """
@@ -174,9 +174,9 @@ def test_slerp_report_shows_the_lerps_drifting_mid_way(suite: Suite, store: Gold
 
 # ------------------------------------------------ the runner's logic, without OpenGL
 FAKE_SCENE = """
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene, agree, differ
+from harness.scene.frames import Pose
+from harness.geometry.rotations import AxisAngle
+from harness.scene.scene import Scene, agree, differ
 
 SCENE = Scene(
     name="{name}",
@@ -259,9 +259,9 @@ def test_errors_of_one_frame_do_not_stop_the_others(project: Project) -> None:
     project.write_script(
         "one",
         """
-        from harness.frames import Pose
-        from harness.rotations import AxisAngle, Euler
-        from harness.scene import Scene
+        from harness.scene.frames import Pose
+        from harness.geometry.rotations import AxisAngle, Euler
+        from harness.scene.scene import Scene
 
         SCENE = Scene(name="one", size=(32, 32), frames=[
             Pose(name="before", rotation=AxisAngle(axis=(0, 1, 0), angle=20)),
@@ -321,9 +321,9 @@ def test_runner_logic_imports_no_opengl(project: Project) -> None:
 import sys
 from pathlib import Path
 import tests.test_checkbook, tests.test_results
-from harness.golden import GoldenStore
-from harness.loader import load_suite
-from harness.runner import run_check, run_update
+from harness.store.golden import GoldenStore
+from harness.scene.loader import load_suite
+from harness.run.runner import run_check, run_update
 from tests.fakes import FakeRenderer
 suite, store = load_suite(Path({str(project.scenes)!r})), GoldenStore(Path({str(project.golden)!r}))
 assert run_update(suite, [], store, FakeRenderer()).exit_code == 0

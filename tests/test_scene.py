@@ -1,4 +1,4 @@
-"""harness.scene: declarations, default checks, and references to images."""
+"""harness.scene.scene: declarations, default checks, and references to images."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from collections.abc import Callable
 import pytest
 
 from harness.errors import SceneError
-from harness.frames import Frame, Interpolated, Pose
-from harness.rotations import AxisAngle
-from harness.scene import Expect, ImageRef, Scene, agree, differ, measure
+from harness.geometry.rotations import AxisAngle
+from harness.scene.frames import Frame, Interpolated, Pose
+from harness.scene.scene import Expect, ImageRef, Scene, agree, differ, measure
 
 TURN = AxisAngle(axis=(0, 1, 0), angle=30)
 

@@ -1,14 +1,14 @@
-"""harness.selection: SCENE and SCENE/FRAME words, and the part of a scene a frame needs."""
+"""harness.scene.selection: SCENE and SCENE/FRAME words, and the part of a scene a frame needs."""
 
 from __future__ import annotations
 
 import pytest
 
 from harness.errors import UsageError
-from harness.frames import Pose
-from harness.rotations import AxisAngle
-from harness.scene import Scene, agree, differ
-from harness.selection import Selection, needed_part
+from harness.geometry.rotations import AxisAngle
+from harness.scene.frames import Pose
+from harness.scene.scene import Scene, agree, differ
+from harness.scene.selection import Selection, needed_part
 
 
 def test_a_scene_named_alone_selects_all_of_its_frames() -> None:

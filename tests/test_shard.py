@@ -1,4 +1,4 @@
-"""harness.shard: a deterministic, balanced split of work units."""
+"""harness.run.shard: a deterministic, balanced split of work units."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from harness.errors import UsageError
-from harness.golden import MANIFEST, GoldenStore
-from harness.shard import Shard, assign, goldens_digest
-from harness.units import WorkUnit
+from harness.run.shard import Shard, assign, goldens_digest
+from harness.run.units import WorkUnit
+from harness.store.golden import MANIFEST, GoldenStore
 
 
 def units(renders: list[int]) -> list[WorkUnit]:

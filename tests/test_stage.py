@@ -1,11 +1,11 @@
-"""harness.stage: the camera looks where it should, and the cube's faces tell rotations apart."""
+"""harness.render.stage: the camera looks where it should, and the cube's faces tell rotations apart."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from harness import matrices
-from harness.stage import CAMERA_EYE, FACE_COLORS, Stage, look_at
+from harness.geometry import matrices
+from harness.render.stage import CAMERA_EYE, FACE_COLORS, Stage, look_at
 
 
 def test_look_at_places_the_camera_at_eye_facing_the_target_with_y_up() -> None:

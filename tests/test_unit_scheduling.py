@@ -1,10 +1,10 @@
-"""harness.unit_scheduling: the xdist group of a harness test is read from inside its id."""
+"""harness.pytest_plugin.unit_scheduling: the xdist group of a harness test is read from inside its id."""
 
 from __future__ import annotations
 
 import pytest
 
-from harness.unit_scheduling import UnitScheduling, group_of
+from harness.pytest_plugin.unit_scheduling import UnitScheduling, group_of
 
 
 @pytest.mark.parametrize(

@@ -1,13 +1,13 @@
-"""harness.units: frames grouped by the checks that connect them, and put back together."""
+"""harness.run.units: frames grouped by the checks that connect them, and put back together."""
 
 from __future__ import annotations
 
-from harness.compare import Tolerance
-from harness.frames import Pose
-from harness.results import CheckResult, FrameResult, SceneResult, Status
-from harness.rotations import AxisAngle
-from harness.scene import Check, Expect, ImageRef, Scene, agree, measure
-from harness.units import reassemble, split_scene, sub_scene
+from harness.geometry.rotations import AxisAngle
+from harness.results.model import CheckResult, FrameResult, SceneResult, Status
+from harness.run.units import reassemble, split_scene, sub_scene
+from harness.scene.frames import Pose
+from harness.scene.scene import Check, Expect, ImageRef, Scene, agree, measure
+from harness.scene.tolerance import Tolerance
 
 
 def pose(name: str, angle: float = 10.0) -> Pose:

@@ -1,4 +1,4 @@
-"""harness.variants: which goldens judge a render, and by which rule."""
+"""harness.store.variants: which goldens judge a render, and by which rule."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import json
 import pytest
 
 from harness.cli import main
-from harness.cross_backend import DEFAULT_RULE
-from harness.golden import GoldenStore
-from harness.variants import choose, variant_store
+from harness.judge.cross_backend import DEFAULT_RULE
+from harness.store.golden import GoldenStore
+from harness.store.variants import choose, variant_store
 from tests.conftest import Project
 
 

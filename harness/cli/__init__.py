@@ -33,9 +33,9 @@ from harness.cli import (
 )
 from harness.errors import HarnessError, UpdateInterrupted
 from harness.exit_codes import EXIT_FAILED, EXIT_OK, EXIT_UNUSABLE
-from harness.heap import keep_freed_memory
-from harness.invocation import program_as_invoked
-from harness.oneline import one_line
+from harness.render.heap import keep_freed_memory
+from harness.results.oneline import one_line
+from harness.run.invocation import program_as_invoked
 
 COMMANDS = {
     "list": list_cmd,
@@ -77,7 +77,7 @@ def console_main() -> NoReturn:
 
 def run_as_process(program: str | None = None) -> NoReturn:
     """:func:`main` as the whole process (the ``harness`` command, ``python -m harness``):
-    its heap keeps the memory it frees (:func:`~harness.heap.keep_freed_memory`), and it
+    its heap keeps the memory it frees (:func:`~harness.render.heap.keep_freed_memory`), and it
     ends by :func:`end_process`."""
     keep_freed_memory()
     end_process(main(program=program, whole_process=True))
@@ -88,7 +88,7 @@ def end_process(status: int) -> NoReturn:
     interpreter's teardown, as mypy's ``hard_exit`` does.
 
     By then every file the command wrote is closed and every worker process
-    joined; the render processes (:mod:`harness.render_process`) are ended
+    joined; the render processes (:mod:`harness.render.render_process`) are ended
     and waited for here, so that their time counts as this process's.  What
     is left is freeing each object of pyrender, trimesh, scipy
     and the GL context one by one, and the garbage collector's last passes
@@ -100,7 +100,7 @@ def end_process(status: int) -> NoReturn:
     """
     if _watched():
         sys.exit(status)  # a profiler or coverage watches: it writes its data at exit
-    rendering = sys.modules.get("harness.render_process")
+    rendering = sys.modules.get("harness.render.render_process")
     if rendering is not None:  # its children end with this process, and are waited for
         rendering.end_render_processes()
     for stream in (sys.stdout, sys.stderr):
@@ -124,7 +124,7 @@ def main(
     """Run the command line ``argv`` (default: ``sys.argv[1:]``) and return the exit status.
 
     ``program`` is how the person invoked the harness, repeated in every hint
-    (default: from ``sys.argv[0]``, see :func:`~harness.invocation.program_as_invoked`).
+    (default: from ``sys.argv[0]``, see :func:`~harness.run.invocation.program_as_invoked`).
     ``whole_process``: the process ends with the command (:func:`run_as_process`), so
     what it starts need not outlive the command (``check`` lets its render process go
     as soon as its last render is done); otherwise the render process is kept for the

@@ -6,16 +6,16 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from harness.backend import BACKENDS, default_backend, select_backend
 from harness.errors import UsageError
-from harness.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
-from harness.oneline import one_line
+from harness.render.backend import BACKENDS, default_backend, select_backend
+from harness.results.oneline import one_line
+from harness.run.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
 from harness.timeout import DEFAULT_TIMEOUT
 
 if TYPE_CHECKING:
-    from harness.loader import LoadedScene, Suite
-    from harness.progress import Progress
-    from harness.results import RunResult
+    from harness.cli.progress import Progress
+    from harness.results.model import RunResult
+    from harness.scene.loader import LoadedScene, Suite
 
 
 def add_scenes_argument(parser: argparse.ArgumentParser) -> None:
@@ -104,7 +104,7 @@ def load_selected(
     """
     if backend is not None:
         select_backend(backend)
-    from harness.loader import load_suite
+    from harness.scene.loader import load_suite
 
     suite = load_suite(scenes_dir, timeout)
     known = set(suite.names) | {f.name for f in suite.failures}
@@ -148,7 +148,7 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
 
 def print_report(run: RunResult, *, verbose: bool = False, quiet: bool = False) -> None:
     """Each problem as a headline and indented details, the notes, then the measured checks."""
-    from harness.report_lines import report_lines
+    from harness.results.text import report_lines
 
     for line in report_lines(run, verbose=verbose, quiet=quiet):
         indent = line[: len(line) - len(line.lstrip(" "))]  # a detail line keeps its indent
@@ -156,7 +156,7 @@ def print_report(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
 
 
 def progress_for(suite: Suite, names: list[str], quiet: bool) -> Progress:
-    from harness.progress import Progress
+    from harness.cli.progress import Progress
 
     frames = sum(len(s.scene.frames) for s in suite.scenes if not names or s.scene.name in names)
     return Progress(frames, quiet=quiet)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from harness.cli._common import invocation
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.invocation import DEFAULT_GOLDEN
+from harness.run.invocation import DEFAULT_GOLDEN
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -47,10 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness import accept
-    from harness.golden import GoldenStore
-    from harness.results import summary_lines
-    from harness.selection import Selection
+    from harness.results.model import summary_lines
+    from harness.run import accept
+    from harness.scene.selection import Selection
+    from harness.store.golden import GoldenStore
 
     selection = Selection.parse(args.selected)
     document = accept.read_results(args.source)

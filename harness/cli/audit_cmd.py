@@ -1,6 +1,6 @@
 """Audit every frame: in view with a margin, big enough, and able to catch a small error.
 
-The audit ``update`` runs before it writes goldens (see :mod:`harness.audit`),
+The audit ``update`` runs before it writes goldens (see :mod:`harness.judge.audit`),
 without writing anything.  Exit status 1 when a frame would be refused.
 """
 
@@ -20,8 +20,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.audit import MARGIN_PX, MIN_COVERAGE, SHIFT, TURN_DEG, audit_frame, scene_warnings
-    from harness.render import render_frames, shared_renderer
+    from harness.judge.audit import (
+        MARGIN_PX,
+        MIN_COVERAGE,
+        SHIFT,
+        TURN_DEG,
+        audit_frame,
+        scene_warnings,
+    )
+    from harness.render.renderer import render_frames, shared_renderer
 
     suite = load_selected(args.scenes, args.scenes_selected)
     renderer = shared_renderer(args.backend)

@@ -18,7 +18,7 @@ from harness.cli._common import (
 )
 
 if TYPE_CHECKING:
-    from harness.shard import Shard
+    from harness.run.shard import Shard
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,28 +51,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _shard(text: str) -> Shard:
-    from harness.shard import Shard
+    from harness.run.shard import Shard
 
     return Shard.parse(text)
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.jobs import worker_count
+    from harness.run.jobs import worker_count
 
     process = None
     if worker_count(args.jobs) == 1:  # the render process starts first: it imports
-        from harness.backend import select_backend  # pyrender while this one works
-        from harness.render_process import render_process
+        from harness.render.backend import select_backend  # pyrender while this one works
+        from harness.render.render_process import render_process
 
         select_backend(args.backend)
         process = render_process(args.backend)
-    from harness.compare import import_metrics
-    from harness.dispatch import RunOptions, run_suite
-    from harness.evidence import EvidenceFolder
-    from harness.github import publish
-    from harness.junit import write_junit
-    from harness.report import ResultsFile, build_report
-    from harness.results import summary_lines, write_results
+    from harness.judge.compare import import_metrics
+    from harness.results.github import publish
+    from harness.results.junit import write_junit
+    from harness.results.model import summary_lines, write_results
+    from harness.results.report import ResultsFile, build_report
+    from harness.run.dispatch import RunOptions, run_suite
+    from harness.run.evidence import EvidenceFolder
 
     if process is not None:
         process.meanwhile(import_metrics)

@@ -21,9 +21,9 @@ from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from harness.bounded_files import FileRefused, check_regular_file
 from harness.errors import ImageFileError, UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
+from harness.files.bounded_files import FileRefused, check_regular_file
 
 if TYPE_CHECKING:
     from OpenImageIO import ImageBuf
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
 def _read(path: Path) -> ImageBuf:
     import OpenImageIO as oiio
 
-    from harness.image_files import MAX_SIDE
+    from harness.files.image_files import MAX_SIDE
 
     try:
         check_regular_file(path)  # no FIFO, no device, nothing past the size cap

@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING
 
 from harness.cli._common import add_suite_arguments, load_selected
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.oneline import one_line
+from harness.results.oneline import one_line
 
 if TYPE_CHECKING:
-    from harness.golden import Manifest
+    from harness.store.golden import Manifest
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
 def _manifest(golden: Path, scene: str) -> Manifest | None:
     """The scene's manifest; the golden store (and numpy) load only for ``--frames``."""
     from harness.errors import GoldenError
-    from harness.golden import GoldenStore
+    from harness.store.golden import GoldenStore
 
     try:
         return GoldenStore(golden).manifest(scene)

@@ -23,10 +23,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.evidence import EvidenceFolder
-    from harness.github import publish
-    from harness.merge import copy_evidence, merge, summary, write_merged
-    from harness.report import build_report, read_results
+    from harness.results.github import publish
+    from harness.results.report import build_report, read_results
+    from harness.run.evidence import EvidenceFolder
+    from harness.run.merge import copy_evidence, merge, summary, write_merged
 
     for folder in args.folders:
         if folder.resolve() == args.out.resolve():

@@ -13,7 +13,7 @@ from harness.cli._common import (
     load_selected,
 )
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.oneline import one_line
+from harness.results.oneline import one_line
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,9 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.image_files import write_png
-    from harness.out_folder import claim_output_folder, reset_output_folder
-    from harness.render import render_frames, shared_renderer
+    from harness.files.image_files import write_png
+    from harness.files.out_folder import claim_output_folder, reset_output_folder
+    from harness.render.renderer import render_frames, shared_renderer
 
     loaded = find_scene(load_selected(args.scenes, [args.scene], args.backend), args.scene)
     claim_output_folder(args.out, golden_root=args.golden)

@@ -25,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.report import build_report, read_results
+    from harness.results.report import build_report, read_results
 
     files = [read_results(path) for path in args.inputs]
     page = build_report(files, args.out, self_contained=args.self_contained)

@@ -39,15 +39,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness import journal
-    from harness.dispatch import RunOptions, run_suite
-    from harness.golden import GoldenStore
-    from harness.lock import command_line, golden_lock
-    from harness.render import shared_renderer
-    from harness.results import summary_lines
-    from harness.runner import run_update
-    from harness.selection import Selection
-    from harness.variants import variant_store
+    from harness.render.renderer import shared_renderer
+    from harness.results.model import summary_lines
+    from harness.run.dispatch import RunOptions, run_suite
+    from harness.run.runner import run_update
+    from harness.scene.selection import Selection
+    from harness.store import journal
+    from harness.store.golden import GoldenStore
+    from harness.store.lock import command_line, golden_lock
+    from harness.store.variants import variant_store
 
     selection = Selection.parse(args.scenes_selected)
     suite = load_selected(args.scenes, selection.scenes, args.backend, args.timeout)

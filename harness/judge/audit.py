@@ -1,0 +1,280 @@
+"""The audit: can every frame fail?  A golden is worth what it can catch.
+
+``update`` audits every frame before writing its golden, and ``harness
+audit`` runs the same audit without writing anything.  A frame passes when
+
+* **it is inside the view**: no cube pixel lies within :data:`MARGIN_PX`
+  pixels of the image border (the cube is told from the pivot marker by the
+  renderer's segmentation, :meth:`~harness.render.renderer.Renderer.segment`);
+* **it is big enough**: the cube covers at least :data:`MIN_COVERAGE` of the
+  frame;
+* **it is sensitive**: the frame re-rendered with the cube turned by
+  :data:`TURN_DEG` about each world axis through the pivot, and with the
+  pivot moved by :data:`SHIFT` along each world axis, fails the scene's own
+  tolerance against the frame as rendered: six perturbations, six failures.
+
+A moved pivot turns ``x ↦ R(x − r) + r`` into ``x ↦ R(x − r − δ) + r + δ``:
+the cube moves by ``(I − R)·δ``, which is zero when ``R`` is the identity or
+``δ`` lies on ``R``'s axis.  Such a perturbation is *insensitive by
+construction*: it is not rendered, and its reason is recorded in the manifest
+(``harness list --frames`` shows it).  The marker stays at the declared
+pivot: the regression modelled is a wrong pivot in the maths, not on stage.
+
+A frame that is clipped, too small or unexpectedly insensitive makes
+``update`` refuse its scene, unless the scene exempts it by name with a
+reason (``Scene(..., exempt={"frame": "why"})``).  :func:`scene_warnings`
+flags inputs that look like mistakes; they never refuse anything.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from harness.geometry import matrices
+from harness.geometry.rotations import AxisAngle, Euler
+from harness.geometry.types import FloatArray
+from harness.judge.compare import rejections
+from harness.render.image import RenderedImage
+from harness.render.renderer import CUBE, Renderer
+from harness.scene.frames import Frame, Interpolated
+from harness.scene.scene import Scene
+
+__all__ = [
+    "MARGIN_PX",
+    "MIN_COVERAGE",
+    "SHIFT",
+    "TURN_DEG",
+    "FrameAudit",
+    "Sensitivity",
+    "audit_frame",
+    "perturbations",
+    "scene_warnings",
+    "warning_notes",
+]
+
+#: No cube pixel may lie closer than this to the image border.
+MARGIN_PX = 2
+#: The cube must cover at least this fraction of the frame.
+MIN_COVERAGE = 0.02
+#: The turn, in degrees, about each world axis through the pivot, that every frame must catch.
+TURN_DEG = 0.1
+#: The pivot shift, in scene units, along each world axis, that every frame must catch.
+SHIFT = 0.005
+#: A cube displacement below this (scene units) is zero: the shift is invisible by construction.
+ZERO_DISPLACEMENT = 1e-9
+
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Sensitivity:
+    """One perturbation of a frame and whether the frame's tolerance rejected it."""
+
+    perturbation: str  # "turn_x" ... "pivot_z"
+    caught: bool
+    by_construction: str = ""  # why it cannot be seen at all; then it is not rendered
+    reasons: tuple[str, ...] = ()  # what the tolerance rejected it for
+
+
+@dataclass(frozen=True, kw_only=True)
+class FrameAudit:
+    """Everything the audit found about one frame."""
+
+    scene: str
+    frame: str
+    coverage: float
+    margin_px: int  # the cube's smallest distance to the border; -1 when no cube is drawn
+    sensitivity: tuple[Sensitivity, ...]
+    exempt: str = ""
+
+    @property
+    def problems(self) -> tuple[str, ...]:
+        """Why the frame cannot be trusted, whether or not the scene exempts it."""
+        found = []
+        if self.margin_px < MARGIN_PX:
+            found.append(
+                "no cube in view"
+                if self.margin_px < 0
+                else f"clipped: the cube comes within {self.margin_px}px of the border "
+                f"(needs {MARGIN_PX}px)"
+            )
+        if self.coverage < MIN_COVERAGE:
+            found.append(
+                f"too small: the cube covers {self.coverage:.2%} (needs {MIN_COVERAGE:.0%})"
+            )
+        missed = [
+            s.perturbation for s in self.sensitivity if not s.caught and not s.by_construction
+        ]
+        if missed:
+            found.append(f"insensitive to {', '.join(missed)} (its own tolerance passes them)")
+        return tuple(found)
+
+    @property
+    def refused(self) -> bool:
+        return bool(self.problems) and not self.exempt
+
+    @property
+    def insensitive(self) -> dict[str, str]:
+        """Perturbations invisible by construction, with the reason."""
+        return {s.perturbation: s.by_construction for s in self.sensitivity if s.by_construction}
+
+    def refusal(self) -> str:
+        problems = "; ".join(self.problems)
+        return f"audit: {problems}; fix the scene or exempt {self.frame!r} with a reason"
+
+    def to_manifest(self) -> dict[str, Any]:
+        """What the manifest records: deterministic for the same pixels."""
+        record: dict[str, Any] = {
+            "coverage": round(self.coverage, 4),
+            "margin_px": self.margin_px,
+            "insensitive": self.insensitive,
+        }
+        if self.exempt:
+            record["exempt"] = self.exempt
+            record["problems"] = list(self.problems)
+        return record
+
+
+def perturbations(
+    transform: FloatArray, pivot: tuple[float, float, float]
+) -> dict[str, FloatArray | str]:
+    """The six perturbed transforms of a frame, or for each, why it cannot be seen.
+
+    ``transform`` is the frame's primary ``4×4`` transform, a rotation ``R``
+    about ``pivot``.  A turn is ``rotation_about(E, pivot) @ transform`` with
+    ``E`` the :data:`TURN_DEG` turn; a shift moves the cube by ``(I − R)·δ``.
+    """
+    result: dict[str, FloatArray | str] = {}
+    for name, axis in AXES.items():
+        turn = matrices.matrix_from_axis_angle(axis, TURN_DEG, degrees=True)
+        result[f"turn_{name}"] = matrices.rotation_about(turn, pivot) @ transform
+    rotation = transform[:3, :3]
+    for name, axis in AXES.items():
+        displacement = (np.eye(3) - rotation) @ (SHIFT * np.asarray(axis))
+        if np.linalg.norm(displacement) < ZERO_DISPLACEMENT:
+            result[f"pivot_{name}"] = (
+                "(I - R) delta = 0: the rotation is the identity"
+                if np.allclose(rotation, np.eye(3), atol=1e-12)
+                else f"(I - R) delta = 0: delta along {name} lies on the rotation axis"
+            )
+        else:
+            result[f"pivot_{name}"] = matrices.translation(displacement) @ transform
+    return result
+
+
+def audit_frame(
+    scene: Scene, frame: Frame, transform: FloatArray, image: RenderedImage, renderer: Renderer
+) -> FrameAudit:
+    """Audit a frame whose primary image ``image`` was rendered from ``transform``.
+
+    Costs one segmentation render and one render per perturbation that can be seen.
+    """
+    mask = renderer.segment(transform, frame.pivot, scene.size) == CUBE
+    sensitivity = []
+    for name, perturbed in perturbations(transform, frame.pivot).items():
+        if isinstance(perturbed, str):
+            sensitivity.append(
+                Sensitivity(perturbation=name, caught=False, by_construction=perturbed)
+            )
+            continue
+        moved = renderer.render(perturbed, frame.pivot, scene.size)
+        reasons = rejections(moved, image, scene.tolerance)
+        sensitivity.append(Sensitivity(perturbation=name, caught=bool(reasons), reasons=reasons))
+    return FrameAudit(
+        scene=scene.name,
+        frame=frame.name,
+        coverage=float(mask.mean()),
+        margin_px=_margin(mask),
+        sensitivity=tuple(sensitivity),
+        exempt=scene.exempt.get(frame.name, ""),
+    )
+
+
+def _margin(mask: np.ndarray) -> int:
+    """The smallest distance, in whole pixels, from a covered pixel to the border; -1 if none."""
+    rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size == 0:
+        return -1
+    height, width = mask.shape
+    return int(min(rows[0], columns[0], height - 1 - rows[-1], width - 1 - columns[-1]))
+
+
+def scene_warnings(scene: Scene) -> list[str]:
+    """Inputs that look like mistakes: radians, unrelated twins, empty interpolations."""
+    warnings = []
+    angles = [a for frame in scene.frames for a in _angles(frame)]
+    if angles and all(abs(a) <= 2 * math.pi for a in angles) and any(a != int(a) for a in angles):
+        warnings.append(
+            "every angle is within ±2π and some are not whole numbers: "
+            "angles are in degrees; were these radians?"
+        )
+    warnings += _unrelated_twins(scene)
+    for frame in scene.frames:
+        if isinstance(frame, Interpolated) and _same_orientation(frame):
+            warnings.append(f"{frame.name}: the interpolation's start and end are the same")
+    return warnings
+
+
+def warning_notes(scene: Scene) -> tuple[str, ...]:
+    """:func:`scene_warnings` as a scene result's notes."""
+    return tuple(f"warning: {warning}" for warning in scene_warnings(scene))
+
+
+def _angles(frame: Frame) -> list[float]:
+    rotations = [
+        getattr(frame, name, None) for name in ("rotation", "start", "end", "first", "then")
+    ]
+    angles: list[float] = []
+    for rotation in rotations:
+        if isinstance(rotation, AxisAngle):
+            angles.append(float(rotation.angle))
+        elif isinstance(rotation, Euler):
+            angles += [float(rotation.x), float(rotation.y), float(rotation.z)]
+    return angles
+
+
+def _same_orientation(frame: Interpolated) -> bool:
+    try:
+        return bool(frame.start.quaternion().same_orientation(frame.end.quaternion()))
+    except (ValueError, TypeError, ArithmeticError):
+        return False  # bad inputs are the frame's error, reported when it renders
+
+
+def _unrelated_twins(scene: Scene) -> list[str]:
+    """Groups of frames with identical transforms and pivots that no chain of checks connects."""
+    group = {frame.name: frame.name for frame in scene.frames}
+
+    def root(name: str) -> str:
+        while group[name] != name:
+            name = group[name]
+        return name
+
+    for check in scene.resolved_checks:
+        group[root(check.first.frame)] = root(check.second.frame)
+    transforms: list[tuple[str, FloatArray]] = []
+    for frame in scene.frames:  # the marker shows the pivot: a different pivot is a different image
+        try:
+            primary = frame.transforms()[frame.representations[0]]
+            transforms.append((frame.name, np.append(primary.ravel(), frame.pivot)))
+        except (ValueError, TypeError, ArithmeticError):
+            continue
+    warnings, seen = [], set()
+    for i, (name, transform) in enumerate(transforms):
+        if name in seen:
+            continue
+        twins = [name] + [
+            other
+            for other, t in transforms[i + 1 :]
+            if other not in seen and np.allclose(t, transform, rtol=0, atol=1e-12)
+        ]
+        seen.update(twins)
+        if len({root(t) for t in twins}) > 1:
+            warnings.append(
+                f"frames {', '.join(twins)} have identical transforms and pivots and no check "
+                "relates them: a duplicate, or a missing agree()?"
+            )
+    return warnings

@@ -1,0 +1,516 @@
+"""pytest plugin: every frame of every scene is a test, judged as ``harness check`` judges it.
+
+Registered through the ``pytest11`` entry point; importing :mod:`harness`
+never imports this module, so the library does not depend on pytest.
+
+Write a test that asks for ``harness_frame``; it is parametrised over every
+``scene/frame``, and ``harness_frame.assert_ok()`` fails with the status,
+metrics and evidence paths of the frame and of every check that involves it::
+
+    def test_golden(harness_frame):
+        harness_frame.assert_ok()
+
+Options, each also an ini key without the dashes (``harness_scenes`` …):
+``--harness-scenes DIR``, ``--harness-golden DIR``, ``--harness-backend
+osmesa|egl``, ``--harness-out DIR`` (evidence, ``results.json`` and the
+report; default a pytest temporary folder), ``--harness-update``
+(regenerate the goldens of the selected frames; a scene is written only if
+every selected frame rendered and every check involved held, and its other
+frames keep their goldens), ``--harness-timeout SECONDS``.
+
+A frame is rendered once, with the frames its checks tie it to (its work
+unit, :mod:`harness.run.units`); under pytest-xdist each unit is an
+``xdist_group`` (a whole scene with ``--harness-update``) and ``-n N``
+schedules by group, so no frame is rendered twice.  Each xdist worker
+writes its own folder, and the controller merges them into
+``--harness-out`` at the end of the session (:mod:`harness.run.merge`), an
+update's as a check's; what a test prints names the merged files.
+
+JUnit XML (``--junitxml``): each frame's metrics and status are properties
+of its test case; its evidence paths are printed as ``[[ATTACHMENT|path]]``
+lines, which reach ``<system-out>`` with ``-o junit_logging=system-out``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+from harness.errors import HarnessError
+from harness.render.backend import BACKENDS, default_backend, select_backend
+from harness.results.oneline import one_line
+from harness.timeout import DEFAULT_TIMEOUT
+
+# The rest of the harness (numpy with it) is imported where it is used, so that an
+# xdist controller, which collects and runs nothing, starts its workers without it.
+if TYPE_CHECKING:
+    from harness.render.provenance import Provenance
+    from harness.results.model import CheckResult, FrameResult, SceneResult
+    from harness.run.shard import PlannedScene
+    from harness.scene.loader import LoadedScene, Suite
+
+OPTIONS = {
+    "harness_scenes": ("scene scripts folder (default: scenes)", "scenes"),
+    "harness_golden": ("golden images folder (default: golden)", "golden"),
+    "harness_backend": (f"OpenGL backend, one of {', '.join(BACKENDS)}", None),
+    "harness_out": ("evidence, results.json and the report (default: a temporary folder)", None),
+    "harness_timeout": (f"seconds a scene's work may take (default {DEFAULT_TIMEOUT:g})", None),
+}
+UPDATE = "harness_update"
+WORKERS = ".workers"  # under --harness-out: one folder per xdist worker, merged at the end
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("harness", "rendering regression harness")
+    for name, (help_text, default) in OPTIONS.items():
+        group.addoption(f"--{name.replace('_', '-')}", dest=name, default=None, help=help_text)
+        parser.addini(name, help_text, default=default)
+    help_text = "regenerate the goldens of the selected frames (only where every check holds)"
+    group.addoption(
+        "--harness-update", dest=UPDATE, action="store_true", default=None, help=help_text
+    )
+    parser.addini(UPDATE, help_text, type="bool", default=False)
+
+
+def _setting(config: pytest.Config, name: str) -> str:
+    value = config.getoption(name) or config.getini(name)
+    if name == "harness_backend" and not value:
+        return default_backend()
+    return str(value or "")
+
+
+def _path(config: pytest.Config, name: str) -> Path:
+    path = Path(_setting(config, name))
+    return path if path.is_absolute() else config.rootpath / path
+
+
+def _updating(config: pytest.Config) -> bool:
+    return bool(config.getoption(UPDATE) or config.getini(UPDATE))
+
+
+def _timeout(config: pytest.Config) -> float:
+    text = _setting(config, "harness_timeout")
+    try:
+        value = float(text) if text else DEFAULT_TIMEOUT
+    except ValueError:
+        value = -1.0
+    if not 0 < value < float("inf"):
+        raise pytest.UsageError(f"harness_timeout {text!r}: expected a number of seconds > 0")
+    return value
+
+
+def _worker_id(config: pytest.Config) -> str | None:
+    workerinput: dict[str, Any] | None = getattr(config, "workerinput", None)
+    return None if workerinput is None else str(workerinput["workerid"])
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Settings that are wrong stop the session with one line, before any test runs."""
+    workerinput: dict[str, Any] = getattr(config, "workerinput", {})
+    if workerinput.get(_GROUPED):  # see pytest_configure_node
+        config.option.loadgroup = True
+    backend = _setting(config, "harness_backend")
+    if backend not in BACKENDS:
+        raise pytest.UsageError(
+            f"harness_backend {backend!r}: expected one of {', '.join(BACKENDS)}"
+        )
+    _timeout(config)
+    if _setting(config, "harness_out") and _worker_id(config) is None:
+        from harness.files.out_folder import claim_output_folder, reset_output_folder
+
+        out = _path(config, "harness_out")
+        try:  # the controller empties it before any xdist worker starts
+            claim_output_folder(out, golden_root=_path(config, "harness_golden"))
+            reset_output_folder(out)
+        except HarnessError as exc:
+            raise pytest.UsageError(f"--harness-out: {exc}") from None
+
+
+@dataclass(frozen=True)
+class Relocation:
+    """An xdist worker's output folder, and ``--harness-out``, where the controller merges it
+    at the end of the session."""
+
+    worker: Path
+    merged: Path
+
+
+@dataclass(frozen=True, kw_only=True)
+class FrameOutcome:
+    """One frame's golden verdict and the results of every check that names it."""
+
+    frame: FrameResult | None
+    checks: tuple[CheckResult, ...]
+    error: str = ""
+    moved: Relocation | None = None  # an xdist worker's: the paths it prints name the merged files
+
+    def problems(self) -> list[str]:
+        from harness.results.model import FAILING
+
+        lines = [self.error] if self.error else []
+        results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
+        lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
+        return [one_line(self.where(line)) for line in lines]
+
+    def where(self, text: str) -> str:
+        """``text`` with the paths into a worker's folder pointing where it is merged."""
+        if self.moved is None:
+            return text
+        return text.replace(f"{self.moved.worker}{os.sep}", f"{self.moved.merged}{os.sep}")
+
+    def assert_ok(self) -> None:
+        __tracebackhide__ = True
+        problems = self.problems()
+        if problems:
+            pytest.fail("\n".join(problems), pytrace=False)
+
+
+_SUITE = pytest.StashKey["Suite | str"]()
+
+
+def _suite(config: pytest.Config) -> Suite | str:
+    """The scene scripts, loaded once per pytest run (at collection), or why they cannot be."""
+    if _SUITE not in config.stash:
+        from harness.scene.loader import load_suite
+
+        select_backend(_setting(config, "harness_backend"))  # before any script imports OpenGL
+        try:
+            config.stash[_SUITE] = load_suite(_path(config, "harness_scenes"), _timeout(config))
+        except HarnessError as exc:
+            config.stash[_SUITE] = f"harness_scenes: {exc}"
+    return config.stash[_SUITE]
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    if "harness_frame" not in metafunc.fixturenames:
+        return
+    suite = _suite(metafunc.config)
+    if isinstance(suite, str):  # reported once, as a usage error, after collection
+        metafunc.parametrize("harness_frame", [], indirect=True)
+        return
+    params = [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
+    params += [(f.name, "") for f in suite.failures]
+    ids = [f"{s}/{f}" if f else s for s, f in params]
+    if getattr(metafunc.config.option, "loadgroup", False):  # a worker scheduled by group
+        groups = _groups(metafunc.config, suite)
+        ids = [f"{i}@{groups.get(i, i.partition('/')[0])}" for i in ids]
+    metafunc.parametrize("harness_frame", params, ids=ids, indirect=True)
+
+
+_PLAN = pytest.StashKey["tuple[PlannedScene, ...]"]()
+
+
+def _plan(config: pytest.Config, suite: Suite) -> tuple[PlannedScene, ...]:
+    """The suite's work units (:func:`harness.run.dispatch.plan`), made once per session."""
+    if _PLAN not in config.stash:
+        from harness.run.dispatch import plan
+
+        config.stash[_PLAN] = plan(suite, [])
+    return config.stash[_PLAN]
+
+
+def _groups(config: pytest.Config, suite: Suite) -> dict[str, str]:
+    """Each ``scene/frame``'s xdist group: its work unit, or its scene when updating."""
+    return {
+        f"{u.scene}/{f}": u.scene if _updating(config) else u.key
+        for s in _plan(config, suite)
+        for u in s.units
+        for f in u.frames
+    }
+
+
+def _param(item: pytest.Item) -> tuple[str, str] | None:
+    callspec = getattr(item, "callspec", None)
+    param = callspec.params.get("harness_frame") if callspec is not None else None
+    if not isinstance(param, tuple):
+        return None
+    scene, frame = param
+    return str(scene), str(frame)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating);
+    the scheduler reads the group from the test's id (:mod:`harness.pytest_plugin.unit_scheduling`)."""
+    if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
+        return
+    from harness.render.installed import require_pyopengl
+
+    suite = _suite(config)
+    if isinstance(suite, str):
+        raise pytest.UsageError(suite)
+    try:
+        require_pyopengl()
+    except HarnessError as exc:
+        raise pytest.UsageError(str(exc)) from None
+    groups = _groups(config, suite)
+    for item in items:
+        param = _param(item)
+        if param is not None:
+            name = "/".join(param)
+            item.add_marker(pytest.mark.xdist_group(groups.get(name, param[0])))
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Remember which frames were selected (after -k, deselection …): they are the plan."""
+    selected = [p for p in (_param(item) for item in session.items) if p is not None]
+    session.config.stash[_SELECTED] = selected
+
+
+_SELECTED = pytest.StashKey[list[tuple[str, str]]]()
+_SESSION = pytest.StashKey["_Session"]()
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
+    """``-n N`` (``--dist load`` or ``loadgroup``) schedules by work unit, so a unit's frames
+    share a worker (:mod:`harness.pytest_plugin.unit_scheduling`)."""
+    if config.getoption("dist") not in ("load", "loadgroup"):
+        return None
+    from harness.pytest_plugin.unit_scheduling import UnitScheduling
+
+    return UnitScheduling(config, log)
+
+
+_GROUPED = "harness_grouped"  # in an xdist worker's input: name tests by their group
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node: Any) -> None:
+    """A worker of ``--dist load`` names its tests by group, as one of ``--dist loadgroup``
+    does (see :func:`pytest_generate_tests`)."""
+    if node.config.getoption("dist") == "load":
+        node.workerinput[_GROUPED] = True
+
+
+class _Session:
+    """Runs each selected work unit once, on first use, and writes the results at the end.
+
+    ``check``: a frame's test runs the frame's unit (all the checks that name
+    the frame are within it).  ``update``: a scene's first test runs all of
+    its selected units and commits the scene, keeping its other frames' goldens.
+    """
+
+    def __init__(self, config: pytest.Config, out: Path) -> None:
+        from harness.run.dispatch import RunOptions
+        from harness.run.evidence import EvidenceFolder
+        from harness.run.invocation import Invocation
+        from harness.scene.loader import Suite
+        from harness.store.golden import GoldenStore
+
+        suite = _suite(config)
+        assert isinstance(suite, Suite), "reported at collection"
+        self.suite, self.out = suite, out
+        merged_into = _path(config, "harness_out") if _setting(config, "harness_out") else None
+        self.moved = (
+            Relocation(out, merged_into) if merged_into is not None and merged_into != out else None
+        )
+        self.store = GoldenStore(_path(config, "harness_golden"))
+        self.update = _updating(config)
+        EvidenceFolder(out, golden_root=self.store.root).reset()
+        self.options = RunOptions(
+            command="update" if self.update else "check",
+            golden=self.store.root,
+            out=None if self.update else out,
+            backend=_setting(config, "harness_backend"),
+            timeout=_timeout(config),
+            hints=Invocation(
+                scenes=_path(config, "harness_scenes"),
+                golden=self.store.root,
+                backend=_setting(config, "harness_backend"),
+                out=merged_into,  # the folder to accept from, once a worker's is merged
+            ),
+        )
+        wanted = {f"{s}/{f}" for s, f in config.stash.get(_SELECTED, [])}
+        self.plan = tuple(
+            replace(
+                p,
+                units=tuple(
+                    u for u in p.units if any(f"{p.scene}/{f}" in wanted for f in u.frames)
+                ),
+            )
+            for p in _plan(config, suite)
+        )
+        self.plan = tuple(p for p in self.plan if p.units)
+        self.wanted = wanted
+        self.parts: dict[str, dict[str, SceneResult]] = {}  # scene -> unit key -> result
+        self.updates: dict[str, SceneResult] = {}
+        self.failures_seen: list[str] = []
+        self.provenance: Provenance | None = None
+
+    def outcome(self, scene: str, frame: str) -> FrameOutcome:
+        failure = self.suite.failure(scene)
+        if failure is not None:
+            self.failures_seen.append(scene)
+            return FrameOutcome(frame=None, checks=(), error=failure.message)
+        loaded = self.suite.get(scene)
+        planned = next((p for p in self.plan if p.scene == scene), None)
+        if loaded is None or planned is None:
+            return FrameOutcome(frame=None, checks=(), error=f"unknown scene {scene!r}")
+        result = (
+            self._update(loaded, planned) if self.update else self._check(loaded, planned, frame)
+        )
+        mine = next(f for f in result.frames if f.frame == frame)
+        checks = tuple(c for c in result.checks if frame in c.frames)
+        error = result.error
+        if self.update and not result.written:
+            error = "; ".join([*filter(None, [error]), *result.notes])
+        return FrameOutcome(frame=mine, checks=checks, error=error)
+
+    def _check(self, loaded: LoadedScene, planned: PlannedScene, frame: str) -> SceneResult:
+        from harness.run.dispatch import unit_task
+        from harness.run.workers import failed_unit, remember_scene, run_unit
+
+        unit = next(u for u in planned.units if frame in u.frames)
+        parts = self.parts.setdefault(planned.scene, {})
+        if unit.key not in parts:
+            remember_scene(str(loaded.script), loaded.scene)
+            outcome = run_unit(unit_task(loaded, unit.frames, self.options))
+            if outcome.result.error:
+                task = unit_task(loaded, unit.frames, self.options)
+                outcome = failed_unit(task, loaded.scene, outcome.result.error)
+            self.provenance = self.provenance or outcome.provenance
+            parts[unit.key] = outcome.result
+        return parts[unit.key]
+
+    def _update(self, loaded: LoadedScene, planned: PlannedScene) -> SceneResult:
+        from harness.run.dispatch import SceneRun
+        from harness.run.workers import remember_scene, run_unit
+
+        if planned.scene not in self.updates:
+            selected = frozenset(f for f in planned.frames if f"{planned.scene}/{f}" in self.wanted)
+            named = None if len(selected) == len(planned.frames) else selected
+            run = SceneRun(loaded, list(planned.units), self.options, self.store, named=named)
+            remember_scene(str(loaded.script), loaded.scene)
+            for task in run.tasks:
+                outcome = run_unit(task)
+                self.provenance = self.provenance or outcome.provenance
+                run.take(task, outcome)
+            self.updates[planned.scene] = run.result()
+        return self.updates[planned.scene]
+
+    def finish(self) -> dict[str, Any]:
+        """The session's run, as ``check`` would record it, written to ``results.json``;
+        the document the file holds."""
+        from harness.results.model import RunResult, SceneResult, write_results
+        from harness.run.shard import WorkRecord, goldens_digest
+        from harness.run.units import reassemble
+
+        scenes = [
+            SceneResult(scene=f.name, script=str(f.script), error=f.message)
+            for f in self.suite.failures
+            if f.name in self.failures_seen
+        ]
+        ran: list[str] = []
+        for planned in self.plan:
+            loaded = self.suite.get(planned.scene)
+            assert loaded is not None
+            if planned.scene in self.updates:
+                scenes.append(self.updates[planned.scene])
+                ran += [u.key for u in planned.units]
+            elif planned.scene in self.parts:
+                parts = self.parts[planned.scene]
+                keys = [u.key for u in planned.units if u.key in parts]
+                scenes.append(reassemble(loaded.scene, planned.script, [parts[k] for k in keys]))
+                ran += keys
+        work = WorkRecord(
+            shard=None,
+            out=str(self.out),
+            goldens_sha256=goldens_digest(self.store, [p.scene for p in self.plan]),
+            plan=self.plan,
+            units=tuple(ran),
+            failures=tuple(dict.fromkeys(self.failures_seen)),
+        )
+        run = RunResult(
+            command=self.options.command,
+            scenes=tuple(scenes),
+            provenance=self.provenance,
+            work=work,
+        )
+        return write_results(run, self.out / "results.json")
+
+
+def _out(config: pytest.Config, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    if not _setting(config, "harness_out"):
+        return tmp_path_factory.mktemp("harness-out")
+    out = _path(config, "harness_out")
+    worker = _worker_id(config)
+    return out if worker is None else out / WORKERS / worker
+
+
+@pytest.fixture(scope="session")
+def harness_session(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> _Session:
+    session = _Session(request.config, _out(request.config, tmp_path_factory))
+    request.config.stash[_SESSION] = session
+    return session
+
+
+@pytest.fixture
+def harness_frame(request: pytest.FixtureRequest, harness_session: _Session) -> FrameOutcome:
+    scene, frame = request.param
+    outcome = replace(harness_session.outcome(scene, frame), moved=harness_session.moved)
+    record = request.node.user_properties
+    if outcome.frame is not None:
+        record.append(("harness_status", str(outcome.frame.status)))
+        if outcome.frame.metrics is not None:
+            record += [(f"harness_{k}", v) for k, v in outcome.frame.metrics.to_dict().items()]
+    for result in [outcome.frame, *outcome.checks]:
+        if result is None:
+            continue
+        for path in result.evidence.paths().values():
+            print(f"[[ATTACHMENT|{Path(outcome.where(str(path))).resolve()}]]")
+    return outcome
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Write this process's results; the controller of an xdist run merges its workers'."""
+    config = session.config
+    harness = config.stash.get(_SESSION, None)
+    if harness is not None:
+        document = harness.finish()
+        if _worker_id(config) is None:
+            from harness.results.report import ResultsFile, build_report
+
+            written = ResultsFile(path=harness.out / "results.json", document=document)
+            build_report([written], harness.out)
+    workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
+    if _worker_id(config) is None and workers is not None and workers.is_dir():
+        try:
+            _merge_workers(workers, _path(config, "harness_golden"), update=_updating(config))
+        except HarnessError as exc:  # reported, not an internal error of the session
+            reporter = config.pluginmanager.get_plugin("terminalreporter")
+            if reporter is not None:
+                reporter.write_line(f"harness: workers' results not merged: {exc}", red=True)
+
+
+def _merge_workers(workers: Path, golden: Path, *, update: bool) -> None:
+    """The xdist workers' folders become ``--harness-out`` itself, for a check as for an
+    update (whose workers each wrote their own scenes' goldens)."""
+    from harness.results.report import build_report, read_results
+    from harness.run.merge import RESULTS, copy_evidence, merge, read_shard, write_merged
+    from harness.run.shard import goldens_digest
+    from harness.store.golden import GoldenStore
+
+    out = workers.parent
+    folders = sorted(p for p in workers.iterdir() if (p / RESULTS).is_file())
+    if not folders:
+        return
+    command = "update" if update else "check"
+    digest = None
+    if update:
+        scenes = [p["scene"] for p in read_shard(folders[0], command).work["plan"]]
+        digest = goldens_digest(GoldenStore(golden), scenes)
+    document = merge(folders, out, partial=True, command=command, goldens_sha256=digest)
+    copy_evidence(folders, out)
+    write_merged(document, out)
+    shutil.rmtree(workers)
+    build_report([read_results(out)], out)
+
+
+__all__ = ["FrameOutcome", "harness_frame", "harness_session"]

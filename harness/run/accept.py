@@ -1,0 +1,286 @@
+"""``accept``: promote the renders a ``check`` left in its out folder to goldens.
+
+So that an intended change seen in CI is accepted from CI's own renders,
+without rendering again elsewhere.  The rules, in the order they are applied:
+
+* The out folder's ``results.json`` says which frames failed or were missing
+  and, for each, the SHA-256 of its kept render: of the pixels and of the
+  ``.actual.png``/``.actual.depth.exr`` files under ``<DIR>/<scene>/``.  Every
+  file is verified against both before anything is written.
+* A frame is refused when a check involving it failed or errored in that run
+  (the rule of ``update SCENE/FRAME``).
+* A scene is refused when the run's provenance differs from the one in its
+  golden manifest, unless ``force`` is given.
+* All or nothing: when anything selected is refused, nothing is written.
+* Frames that passed, or errored, have nothing to promote: an error is noted, and
+  so is a pass of a frame named on its own.
+* Goldens are written through :class:`~harness.store.golden.SceneUpdate`, keeping
+  every other frame's golden, exactly as ``update`` writes them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError, UsageError
+from harness.files.image_files import read_exr, read_png
+from harness.render.image import RenderedImage
+from harness.render.provenance import Provenance
+from harness.results.model import FrameResult, RunResult, SceneResult, Status
+from harness.results.reader import read_results_document
+from harness.run.evidence import actual_files, file_sha256
+from harness.run.runner import against_old_golden
+from harness.scene.names import check_name
+from harness.scene.selection import Selection
+from harness.scene.tolerance import Tolerance
+from harness.store import journal
+from harness.store.golden import GoldenStore, SceneUpdate
+from harness.store.lock import command_line, golden_lock
+
+RESULTS = "results.json"
+PROMOTABLE = {str(Status.FAIL), str(Status.MISSING)}
+BROKEN_CHECK = {str(Status.FAIL), str(Status.ERROR)}
+
+
+class Refused(HarnessError):
+    """A kept render cannot be promoted (the message names the file or check)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Candidate:
+    """A failing or missing frame of the run, with what was recorded about its render."""
+
+    scene: str
+    frame: str
+    tolerance: Tolerance
+    inputs: dict[str, Any]
+    hashes: dict[str, str]
+    color: Path
+    depth: Path
+
+    @property
+    def label(self) -> str:
+        return f"{self.scene}/{self.frame}"
+
+    def image(self) -> RenderedImage:
+        """The kept render, read and checked against every recorded hash."""
+        for path, key in ((self.color, "png_sha256"), (self.depth, "exr_sha256")):
+            if not path.is_file():
+                raise Refused(f"{path}: missing from the out folder")
+            found = file_sha256(path)
+            if found != self.hashes.get(key):
+                raise Refused(
+                    f"{path}: SHA-256 {found[:12]}… is not the {self.hashes.get(key, '')[:12]}… "
+                    f"that {RESULTS} records"
+                )
+        try:
+            color, _ = read_png(self.color)
+            image = RenderedImage(color=color, depth=read_exr(self.depth))
+        except (ImageFileError, ValueError) as exc:
+            raise Refused(str(exc)) from None
+        if (image.color_sha256, image.depth_sha256) != (
+            self.hashes.get("color_sha256"),
+            self.hashes.get("depth_sha256"),
+        ):
+            raise Refused(f"{self.color}: pixels are not those {RESULTS} records")
+        return image
+
+
+@dataclass(frozen=True, kw_only=True)
+class Plan:
+    """What ``accept`` would promote, what it refuses, and what it notes."""
+
+    provenance: Provenance
+    candidates: tuple[Candidate, ...]
+    refusals: tuple[str, ...]
+    notes: tuple[str, ...]
+
+
+def read_results(folder: Path) -> dict[str, Any]:
+    """``<folder>/results.json`` of a ``check`` run; anything else is a usage error naming it."""
+    path = folder / RESULTS
+    if not path.is_file():
+        raise UsageError(f"--from {folder}: no {RESULTS}; pass the --out folder of a check run")
+    document = read_results_document(path)
+    if document["command"] != "check" or document["provenance"] is None:
+        raise UsageError(f"{path}: not the results of a check run that rendered")
+    return document
+
+
+def plan(
+    folder: Path,
+    document: dict[str, Any],
+    selection: Selection,
+    store: GoldenStore,
+    *,
+    force: bool,
+    force_hint: str,
+) -> Plan:
+    """Everything ``accept`` would do with the run in ``folder``, verified, nothing written."""
+    try:
+        return _plan(folder, document, selection, store, force=force, force_hint=force_hint)
+    except (KeyError, TypeError, AttributeError) as exc:
+        raise UsageError(f"{folder / RESULTS}: malformed record ({exc!r})") from None
+
+
+def _plan(
+    folder: Path,
+    document: dict[str, Any],
+    selection: Selection,
+    store: GoldenStore,
+    *,
+    force: bool,
+    force_hint: str,
+) -> Plan:
+    provenance = Provenance.from_dict(document["provenance"])
+    scenes = {record["scene"]: record for record in document.get("scenes", [])}
+    _check_selection(selection, scenes, folder / RESULTS)
+    candidates: list[Candidate] = []
+    refusals: list[str] = []
+    notes: list[str] = []
+    for name, record in scenes.items():
+        frames = [f for f in record.get("frames", []) if selection.includes(name, f["frame"])]
+        if not frames:
+            continue
+        promotable = []
+        for frame in frames:
+            label = f"{name}/{frame['frame']}"
+            if frame["status"] not in PROMOTABLE:
+                named = selection.named(name) or frozenset()
+                if frame["status"] == Status.ERROR or frame["frame"] in named:
+                    notes.append(f"{label}: {frame['status']} in that run; nothing to accept")
+                continue
+            broken = _broken_checks(record, frame["frame"])
+            if broken:
+                refusals.append(f"{label}: check {broken[0]} failed in that run")
+                continue
+            try:
+                candidate = _candidate(folder, name, frame)
+                candidate.image()
+            except Refused as exc:
+                refusals.append(f"{label}: {exc}")
+                continue
+            promotable.append(candidate)
+        if not promotable:
+            continue
+        differences = _provenance_differences(store, name, provenance)
+        if differences and not force:
+            refusals.append(
+                f"{name}: the run's renderer differs from the goldens': {'; '.join(differences)}; "
+                f"promote anyway with: {force_hint}"
+            )
+            continue
+        if differences:
+            notes.append(f"{name}: promoted from another renderer: {'; '.join(differences)}")
+        candidates += promotable
+    return Plan(
+        provenance=provenance,
+        candidates=tuple(candidates),
+        refusals=tuple(refusals),
+        notes=tuple(notes),
+    )
+
+
+def promote(accepted: Plan, store: GoldenStore) -> RunResult:
+    """Write the planned goldens, scene by scene, each scene atomically, holding the golden
+    folder's lock as ``update`` does."""
+    store.root.mkdir(parents=True, exist_ok=True)
+    with golden_lock(store.root, command=command_line()):
+        journal.recover(store.root)
+        return _promote(accepted, store)
+
+
+def _promote(accepted: Plan, store: GoldenStore) -> RunResult:
+    results = []
+    for scene, candidates in _by_scene(accepted.candidates):
+        staging = SceneUpdate(
+            store, scene, candidates[0].tolerance, accepted.provenance, keep_others=True
+        )
+        frames = []
+        try:
+            for candidate in candidates:
+                image = candidate.image()
+                change = staging.add(candidate.frame, image, candidate.inputs)
+                frames.append(
+                    FrameResult(
+                        scene=scene,
+                        frame=candidate.frame,
+                        status=Status.PASS,
+                        tolerance=candidate.tolerance,
+                        update=change,
+                        metrics=against_old_golden(
+                            store, scene, candidate.frame, image, candidate.tolerance
+                        ),
+                    )
+                )
+            removed = staging.commit()
+        except BaseException:
+            staging.discard()
+            raise
+        results.append(
+            SceneResult(scene=scene, script="", frames=tuple(frames), written=True, removed=removed)
+        )
+    return RunResult(command="accept", scenes=tuple(results), provenance=accepted.provenance)
+
+
+def _check_selection(selection: Selection, scenes: dict[str, Any], path: Path) -> None:
+    for name in selection.scenes:
+        if name not in scenes:
+            raise UsageError(f"{path}: no scene {name!r}; it has {', '.join(scenes) or 'none'}")
+        selection.check_frames_exist(name, [f["frame"] for f in scenes[name].get("frames", [])])
+
+
+def _broken_checks(record: dict[str, Any], frame: str) -> list[str]:
+    """The checks of the run that involve ``frame`` and failed or errored, as labels."""
+    return [
+        f"{c['first']} {c['expect']} {c['second']}"
+        for c in record.get("checks", [])
+        if c["status"] in BROKEN_CHECK
+        and frame in (c["first"].partition(":")[0], c["second"].partition(":")[0])
+    ]
+
+
+def _candidate(folder: Path, scene: str, frame: dict[str, Any]) -> Candidate:
+    evidence = frame.get("evidence") or {}
+    hashes = evidence.get("actual_hashes")
+    if not isinstance(hashes, dict) or frame.get("inputs") is None:
+        raise Refused(f"{RESULTS} records no kept render (run check with this harness version)")
+    try:
+        check_name("scene", scene)
+        check_name("frame", frame["frame"])
+    except SceneError as exc:
+        raise Refused(f"{RESULTS} names {exc}") from None
+    color, depth = actual_files(folder, scene, frame["frame"])
+    try:
+        tolerance = Tolerance(**frame["tolerance"])
+    except (TypeError, ValueError) as exc:
+        raise Refused(f"{RESULTS} records a bad tolerance: {exc}") from None
+    return Candidate(
+        scene=scene,
+        frame=frame["frame"],
+        tolerance=tolerance,
+        inputs=frame["inputs"],
+        hashes=hashes,
+        color=color,
+        depth=depth,
+    )
+
+
+def _provenance_differences(store: GoldenStore, scene: str, run: Provenance) -> list[str]:
+    try:
+        manifest = store.manifest(scene)
+    except GoldenError:
+        return []  # a corrupt manifest is rewritten whole, as update does
+    if manifest is None:
+        return []
+    return run.differences(Provenance.from_dict(manifest.provenance))
+
+
+def _by_scene(candidates: tuple[Candidate, ...]) -> Iterator[tuple[str, list[Candidate]]]:
+    grouped: dict[str, list[Candidate]] = {}
+    for candidate in candidates:
+        grouped.setdefault(candidate.scene, []).append(candidate)
+    yield from grouped.items()

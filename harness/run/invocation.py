@@ -1,0 +1,95 @@
+"""How the harness was invoked, so that every printed hint works when pasted.
+
+A hint ("create it with: …", "regenerate with: …", "accept with: …") is a
+whole command line: the program as the person ran it (``harness``, or
+``python -m harness``) and the ``--scenes``, ``--golden`` and ``--backend``
+that were used.  An option is repeated when its value is not what the pasted
+command would get without it in the same shell (``scenes``, ``golden``, and
+``$HARNESS_BACKEND`` or ``osmesa``); words are quoted for a POSIX shell.
+The CLI builds the :class:`Invocation` once, at its edge, and hands it down.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from harness.render.backend import default_backend
+
+DEFAULT_SCENES = Path("scenes")
+DEFAULT_GOLDEN = Path("golden")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Invocation:
+    """The program and the suite options of the command being run."""
+
+    program: str = "harness"
+    scenes: Path = DEFAULT_SCENES
+    golden: Path = DEFAULT_GOLDEN
+    backend: str = ""  # "" : the default
+    out: Path | None = None  # the folder whose results.json ``accept --from`` reads
+
+    def command(self, *words: str, suite: bool = True, backend: bool = True) -> str:
+        """``program words… [--scenes S] [--golden G] [--backend B]`` as one shell line.
+
+        ``suite`` adds ``--scenes`` and ``--golden``, ``backend`` adds ``--backend``,
+        each only where it differs from the default.
+        """
+        line = [self.program, *map(shlex.quote, words)]
+        if suite and self.scenes != DEFAULT_SCENES:
+            line += ["--scenes", shlex.quote(str(self.scenes))]
+        if suite and self.golden != DEFAULT_GOLDEN:
+            line += ["--golden", shlex.quote(str(self.golden))]
+        if backend and self.backend and self.backend != default_backend():
+            line += ["--backend", shlex.quote(self.backend)]
+        return " ".join(line)
+
+    def accept(self, label: str) -> str:
+        """The command that accepts ``label``'s kept render; ``""`` when no results file is
+        written for ``accept`` to read (the pytest plugin)."""
+        if self.out is None:
+            return ""
+        return self.golden_only("accept", "--from", str(self.out), label)
+
+    def golden_only(self, *words: str) -> str:
+        """A command that takes ``--golden`` but neither ``--scenes`` nor ``--backend``."""
+        line = self.command(*words, suite=False, backend=False)
+        if self.golden != DEFAULT_GOLDEN:
+            line += f" --golden {shlex.quote(str(self.golden))}"
+        return line
+
+
+def program_as_invoked(argv0: str | None = None) -> str:
+    """The program as a person would type it again: ``harness`` for the console script.
+
+    A script found on ``PATH`` is named by its file name, any other path as given.
+    Anything else (``main()`` called from Python) is ``harness``.
+    """
+    argv0 = sys.argv[0] if argv0 is None else argv0
+    name = os.path.basename(argv0)
+    if name != "harness":
+        return "harness"
+    return name if _on_path(name, argv0) else shlex.quote(argv0)
+
+
+def python_m_harness() -> str:
+    """``python -m harness`` with the interpreter that runs now, as it can be typed again."""
+    name = os.path.basename(sys.executable)
+    python = name if _on_path(name, sys.executable) else shlex.quote(sys.executable)
+    return f"{python} -m harness"
+
+
+def _on_path(name: str, path: str) -> bool:
+    """Whether typing ``name`` runs ``path`` itself (not merely the same binary: a
+    virtual environment's ``python`` links to the system's, with other packages)."""
+    found = shutil.which(name)
+    return found is not None and os.path.abspath(found) == os.path.abspath(path)
+
+
+#: The defaults: ``harness`` with every option left out.
+AS_INSTALLED = Invocation()

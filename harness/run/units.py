@@ -1,0 +1,104 @@
+"""Work units: a scene's frames split into groups that no check crosses.
+
+A check compares two images; when they belong to different frames, both
+frames must be rendered by the same process for the check to be evaluated.
+So the frames of a scene are grouped by the checks that connect them
+(union-find over the checks) and every group is a :class:`WorkUnit`: the
+smallest piece of work that can be rendered and judged on its own.  A scene
+whose checks stay within frames has one unit per frame.
+
+A unit runs as a sub-scene (:func:`sub_scene`: the same name, tolerance and
+size, only its frames and their checks) through the ordinary runner, and
+:func:`reassemble` turns the units' results back into exactly the
+:class:`~harness.results.model.SceneResult` of the whole scene: frames in declared
+order, checks in the order the whole scene evaluates them (when their later
+frame renders), notes once each.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+
+from harness.results.model import CheckResult, SceneResult
+from harness.scene.scene import Scene
+
+
+@dataclass(frozen=True, kw_only=True)
+class WorkUnit:
+    """Frames of one scene that must render together, in declared order."""
+
+    scene: str
+    frames: tuple[str, ...]
+    renders: int  # images rendered: one per representation of each frame
+
+    @property
+    def key(self) -> str:
+        """``scene/first-frame``: unique in a suite, the same on every machine."""
+        return f"{self.scene}/{self.frames[0]}"
+
+    def to_dict(self) -> dict[str, object]:
+        return {"scene": self.scene, "frames": list(self.frames), "renders": self.renders}
+
+
+def split_scene(scene: Scene) -> tuple[WorkUnit, ...]:
+    """The scene's work units, ordered by their first frame."""
+    names = [frame.name for frame in scene.frames]
+    parent = {name: name for name in names}
+
+    def root(name: str) -> str:
+        while parent[name] != name:
+            parent[name] = parent[parent[name]]
+            name = parent[name]
+        return name
+
+    for check in scene.resolved_checks:
+        a, b = root(check.first.frame), root(check.second.frame)
+        if a != b:
+            parent[max(a, b, key=names.index)] = min(a, b, key=names.index)
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        groups.setdefault(root(name), []).append(name)
+    renders = {frame.name: len(frame.representations) for frame in scene.frames}
+    return tuple(
+        WorkUnit(scene=scene.name, frames=tuple(group), renders=sum(renders[n] for n in group))
+        for group in groups.values()
+    )
+
+
+def sub_scene(scene: Scene, frames: Iterable[str]) -> Scene:
+    """``scene`` with only ``frames`` (declared order kept) and the checks among them."""
+    wanted = set(frames)
+    checks = [
+        check
+        for check, resolved in zip(scene.checks or (), scene.resolved_checks, strict=True)
+        if {resolved.first.frame, resolved.second.frame} <= wanted
+    ]
+    return replace(scene, frames=[f for f in scene.frames if f.name in wanted], checks=checks)
+
+
+def reassemble(scene: Scene, script: str, parts: Sequence[SceneResult]) -> SceneResult:
+    """One scene's result from the results of its units' sub-scenes.
+
+    Every check of a unit is due at a frame of that unit, and a unit evaluates
+    its checks in the whole scene's order, so a stable sort of all checks by
+    the declared position of their later frame gives the whole scene's order.
+    """
+    order = {frame.name: index for index, frame in enumerate(scene.frames)}
+
+    def due_at(check: CheckResult) -> int:
+        return max(order[check.first.frame], order[check.second.frame])
+
+    frames = sorted((f for part in parts for f in part.frames), key=lambda f: order[f.frame])
+    checks = sorted((c for part in parts for c in part.checks), key=due_at)
+    return SceneResult(
+        scene=scene.name,
+        script=script,
+        frames=tuple(frames),
+        checks=tuple(checks),
+        error="; ".join(dict.fromkeys(p.error for p in parts if p.error)),
+        notes=tuple(dict.fromkeys(note for part in parts for note in part.notes)),
+        description=scene.description,
+        exempt=dict(scene.exempt),
+        declared=sum(part.declared for part in parts),
+    )
