@@ -18,6 +18,7 @@ test:
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 	$(BIN)/actionlint .github/workflows/render-regression.yml
 	$(BIN)/python -m pytest
 

@@ -34,9 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 SCENE = """
-from harness.scene.frames import Pose
-from harness.geometry.rotations import AxisAngle
-from harness.scene.scene import Scene
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
 
 SCENE = Scene(
     name="gen{index:02d}",

@@ -10,7 +10,7 @@ bytes are compared before timing.  Printed: the median time of one readback
 (colour and depth) each way, their ratio, and the median time of a whole
 render (drawing included) for scale.  The depth conversion alone, with no
 GL call, is timed the same way (``pyrender`` restated verbatim in
-``tests/test_readback.py``).
+``tests/render/test_readback.py``).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 from harness.geometry import matrices  # noqa: E402  (after the platform is chosen)
 from harness.render.readback import linear_depth  # noqa: E402
 from harness.render.renderer import PyrenderRenderer  # noqa: E402
-from tests.test_readback import pyrender_linear_depth  # noqa: E402
+from tests.render.test_readback import pyrender_linear_depth  # noqa: E402
 
 SIZES = ((256, 256), (512, 512), (1024, 1024))
 

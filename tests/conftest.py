@@ -17,9 +17,9 @@ if TYPE_CHECKING:  # imported where used: a pytest run that needs neither does n
 ROOT = Path(__file__).resolve().parent.parent
 
 TINY_SCENE = """
-from harness.scene.frames import Pose
-from harness.geometry.rotations import AxisAngle
-from harness.scene.scene import Scene
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
 
 SCENE = Scene(
     name="{name}",

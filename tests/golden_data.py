@@ -10,7 +10,7 @@ the CPU and the maths library, not on the harness).
 
 To regenerate after an intended change, run::
 
-    HARNESS_REGENERATE_TEST_DATA=1 pytest tests/test_results.py
+    HARNESS_REGENERATE_TEST_DATA=1 pytest tests/results/test_model.py
 
 which rewrites the documents and skips the comparisons; review the change
 with ``git diff tests/data`` before committing it.  Where ``CI`` is set the

@@ -17,9 +17,9 @@ HOSTILE = "<img src=x onerror=\"document.title='pwned'\"> & </script><b>bold</b>
 HOSTILE_FILE = "odd<i>&name"
 
 CONTRADICTION = """
-from harness.scene.frames import Pose
-from harness.geometry.rotations import AxisAngle
-from harness.scene.scene import Scene, differ
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene, differ
 
 SCENE = Scene(
     name="contradiction",

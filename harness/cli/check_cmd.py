@@ -18,7 +18,7 @@ from harness.cli._common import (
 )
 
 if TYPE_CHECKING:
-    from harness.run.shard import Shard
+    from harness.results.work import Shard
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _shard(text: str) -> Shard:
-    from harness.run.shard import Shard
+    from harness.results.work import Shard
 
     return Shard.parse(text)
 

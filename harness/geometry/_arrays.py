@@ -1,9 +1,10 @@
 """Input checks shared by the quaternion and matrix paths.
 
 This module knows arrays, not rotations: it imports nothing from the rest of
-the package but :mod:`harness.geometry.types`, so ``harness.geometry.matrices`` can use it and stay independent of
-``harness.geometry.quaternion``.  Every failure is a ``ValueError`` whose message names
-the argument and shows what was wrong with it.
+the package but :mod:`harness.geometry.types`, so :mod:`harness.geometry.matrices`
+can use it and stay independent of :mod:`harness.geometry.quaternion`.  Every
+failure is a ``ValueError`` whose message names the argument and shows what was
+wrong with it.
 """
 
 from __future__ import annotations

@@ -51,7 +51,7 @@ from harness.timeout import DEFAULT_TIMEOUT
 if TYPE_CHECKING:
     from harness.render.provenance import Provenance
     from harness.results.model import CheckResult, FrameResult, SceneResult
-    from harness.run.shard import PlannedScene
+    from harness.results.work import PlannedScene
     from harness.scene.loader import LoadedScene, Suite
 
 OPTIONS = {
@@ -235,7 +235,8 @@ def _param(item: pytest.Item) -> tuple[str, str] | None:
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating);
-    the scheduler reads the group from the test's id (:mod:`harness.pytest_plugin.unit_scheduling`)."""
+    the scheduler reads the group from the test's id
+    (:mod:`harness.pytest_plugin.unit_scheduling`)."""
     if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
         return
     from harness.render.installed import require_pyopengl
@@ -397,7 +398,8 @@ class _Session:
         """The session's run, as ``check`` would record it, written to ``results.json``;
         the document the file holds."""
         from harness.results.model import RunResult, SceneResult, write_results
-        from harness.run.shard import WorkRecord, goldens_digest
+        from harness.results.work import WorkRecord
+        from harness.run.shard import goldens_digest
         from harness.run.units import reassemble
 
         scenes = [

@@ -51,7 +51,7 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class Renderer(Protocol):
-    """Renders the :class:`~harness.render.stage.Stage` with the cube placed by a ``4×4`` transform."""
+    """Renders the :class:`~harness.render.stage.Stage`, the cube placed by a ``4×4`` transform."""
 
     @property
     def backend(self) -> str:
@@ -124,7 +124,8 @@ class PyrenderRenderer:
         depth: NDArray[np.float32],
     ) -> None:
         """:meth:`render`, read back straight into ``color`` (rows bottom first, as OpenGL
-        holds them) and ``depth`` (top row first): see :func:`~harness.render.readback.reading_into`."""
+        holds them) and ``depth`` (top row first):
+        see :func:`~harness.render.readback.reading_into`."""
         from harness.render.readback import reading_into
 
         target = self._target(size)

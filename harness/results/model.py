@@ -33,7 +33,7 @@ from harness.scene.tolerance import Tolerance
 from harness.store.golden import UpdateOutcome
 
 if TYPE_CHECKING:
-    from harness.run.shard import WorkRecord
+    from harness.results.work import WorkRecord
 
 SCHEMA_VERSION = 1
 

@@ -23,12 +23,13 @@ from harness.errors import UpdateInterrupted
 from harness.judge.audit import warning_notes
 from harness.render.provenance import Provenance
 from harness.results.model import RunResult, SceneResult
+from harness.results.work import PlannedScene, Shard, WorkRecord, WorkUnit
 from harness.run.invocation import AS_INSTALLED, Invocation
 from harness.run.jobs import worker_count
 from harness.run.parallel import run_in_workers
 from harness.run.runner import finish_update, not_written, remove_orphans, stage_frame
-from harness.run.shard import PlannedScene, Shard, WorkRecord, goldens_digest
-from harness.run.units import WorkUnit, reassemble, split_scene
+from harness.run.shard import goldens_digest
+from harness.run.units import reassemble, split_scene
 from harness.run.workers import UnitOutcome, UnitTask, failed_unit, remember_scene, run_unit
 from harness.scene.loader import LoadedScene, Suite
 from harness.scene.selection import Selection

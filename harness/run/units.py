@@ -18,27 +18,11 @@ frame renders), notes once each.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 from harness.results.model import CheckResult, SceneResult
+from harness.results.work import WorkUnit
 from harness.scene.scene import Scene
-
-
-@dataclass(frozen=True, kw_only=True)
-class WorkUnit:
-    """Frames of one scene that must render together, in declared order."""
-
-    scene: str
-    frames: tuple[str, ...]
-    renders: int  # images rendered: one per representation of each frame
-
-    @property
-    def key(self) -> str:
-        """``scene/first-frame``: unique in a suite, the same on every machine."""
-        return f"{self.scene}/{self.frames[0]}"
-
-    def to_dict(self) -> dict[str, object]:
-        return {"scene": self.scene, "frames": list(self.frames), "renders": self.renders}
 
 
 def split_scene(scene: Scene) -> tuple[WorkUnit, ...]:

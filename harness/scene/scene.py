@@ -161,7 +161,8 @@ class Scene:
         return self._by_name[name]
 
     def _check_exemptions(self, frames: set[str]) -> None:
-        """``exempt`` names frames of this scene, each with a reason (see :mod:`harness.judge.audit`)."""
+        """``exempt`` names frames of this scene, each with a reason
+        (see :mod:`harness.judge.audit`)."""
         object.__setattr__(self, "exempt", dict(self.exempt))
         for frame, reason in self.exempt.items():
             if frame not in frames:

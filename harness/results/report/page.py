@@ -69,7 +69,8 @@ def render_page(report: Report, *, self_contained: bool) -> str:
 
 @functools.cache
 def _environment() -> jinja2.Environment:
-    """One environment a process, its templates precompiled (:mod:`harness.results.report.precompiled`):
+    """One environment a process, its templates precompiled
+    (:mod:`harness.results.report.precompiled`):
     compiling them is most of a small report's cost."""
     from harness.results.report.precompiled import PrecompiledLoader, read_compiled
 

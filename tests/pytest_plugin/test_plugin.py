@@ -1,0 +1,262 @@
+"""harness.pytest_plugin.plugin, run by a real pytest in a scratch project.
+
+The inner pytest runs in a separate (spawned) process: its renderer must
+not share this one, and a fork of a process with an llvmpipe context hangs.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from harness.cli import main
+from tests.conftest import TINY_SCENE, comparable
+
+TEST_FILE = """
+def test_golden(harness_frame):
+    harness_frame.assert_ok()
+"""
+
+
+@pytest.fixture
+def scratch(tmp_path: Path) -> Path:
+    (tmp_path / "scenes").mkdir()
+    (tmp_path / "scenes" / "tiny.py").write_text(TINY_SCENE.format(name="tiny", angles=[0, 40]))
+    (tmp_path / "test_goldens.py").write_text(TEST_FILE)
+    (tmp_path / "pytest.ini").write_text("[pytest]\n")
+    return tmp_path
+
+
+def inner_pytest(root: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "-v", "-p", "no:cacheprovider", *args],
+        cwd=root, capture_output=True, text=True, check=False, timeout=300,
+    )  # fmt: skip
+
+
+def test_every_frame_is_a_test_that_passes_against_its_golden(scratch: Path) -> None:
+    assert (
+        main(["update", "--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")])
+        == 0
+    )
+    result = inner_pytest(scratch)
+    assert result.returncode == 0, result.stdout
+    assert "test_golden[tiny/a000] PASSED" in result.stdout
+    assert "test_golden[tiny/a040] PASSED" in result.stdout
+
+
+def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) -> None:
+    result = inner_pytest(scratch)
+    assert result.returncode == 1
+    assert "2 failed" in result.stdout
+    assert "MISSING tiny/a000  no golden" in result.stdout
+    assert "accept with" not in result.stdout  # no --harness-out: a temporary results.json
+    hint = result.stdout.split("create it with: ")[1].split("  ")[0].splitlines()[0]
+    assert hint.startswith("harness update tiny/a000 --scenes ")
+    assert main(shlex.split(hint)[1:]) == 0  # pasted, it works from anywhere
+    assert (scratch / "golden" / "tiny" / "a000.png").is_file()
+
+
+def test_a_corrupt_manifest_fails_every_frame_of_its_scene_as_check_does(scratch: Path) -> None:
+    argv = ["--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")]
+    assert main(["update", *argv]) == 0
+    (scratch / "golden" / "tiny" / "manifest.json").write_bytes(b"\xff\xfe not a manifest")
+    result = inner_pytest(scratch)
+    assert result.returncode == 1
+    assert "2 failed" in result.stdout
+    assert "corrupt manifest (not UTF-8 text" in result.stdout
+
+
+def test_options_point_at_other_folders(scratch: Path) -> None:
+    (scratch / "scenes").rename(scratch / "elsewhere")
+    assert (
+        main(["update", "--scenes", str(scratch / "elsewhere"), "--golden", str(scratch / "gold")])
+        == 0
+    )
+    result = inner_pytest(scratch, "--harness-scenes", "elsewhere", "--harness-golden", "gold")
+    assert result.returncode == 0, result.stdout
+    assert "2 passed" in result.stdout
+
+
+def test_importing_harness_never_imports_pytest_or_opengl() -> None:
+    code = (
+        "import sys, harness, harness.geometry.quaternion, harness.geometry.matrices, "
+        "harness.run.runner, harness.cli; "
+        "bad = [m for m in ('pytest', 'OpenGL', 'pyrender') if m in sys.modules]; "
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 0, result.stdout
+
+
+def test_loading_the_plugin_imports_neither_numpy_nor_the_harness_runner() -> None:
+    """An xdist controller loads the plugin but collects and runs nothing: it starts its
+    workers without paying for numpy or the harness's modules (about 0.25 s)."""
+    code = (
+        # what configure imports:
+        "import sys, harness.pytest_plugin.plugin, harness.files.out_folder; "
+        "bad = [m for m in ('numpy', 'harness.run.dispatch', 'harness.results.report') "
+        "if m in sys.modules]; "
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 0, result.stdout
+
+
+LINKED = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene, agree, measure
+
+SCENE = Scene(
+    name="linked",
+    size=(48, 48),
+    frames=[Pose(name=f"f{i}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=20 * i))
+            for i in range(4)],
+    checks=[agree("f0", "f0:matrix"), measure("f1", "f3"), agree("f2", "f2:euler")],
+)
+"""
+
+
+def test_update_writes_the_selected_frames_and_keeps_the_others(scratch: Path) -> None:
+    result = inner_pytest(scratch, "--harness-update", "-k", "a000")
+    assert result.returncode == 0, result.stdout
+    assert sorted(p.name for p in (scratch / "golden" / "tiny").iterdir()) == [
+        "a000.depth.exr", "a000.png", "manifest.json",
+    ]  # fmt: skip
+    result = inner_pytest(scratch, "-o", "harness_update=true")  # the ini key
+    assert result.returncode == 0, result.stdout
+    first = (scratch / "golden" / "tiny" / "a000.png").read_bytes()
+    (scratch / "scenes" / "tiny.py").write_text(TINY_SCENE.format(name="tiny", angles=[0, 41]))
+    result = inner_pytest(scratch, "--harness-update", "-k", "a041")
+    assert result.returncode == 0, result.stdout
+    golden = sorted(p.name for p in (scratch / "golden" / "tiny").iterdir())
+    assert "a000.png" in golden
+    assert "a041.png" in golden
+    assert "a040.png" in golden  # as `harness update tiny/a041`: only a full update removes
+    assert (scratch / "golden" / "tiny" / "a000.png").read_bytes() == first
+    assert inner_pytest(scratch).returncode == 0
+    assert inner_pytest(scratch, "--harness-update").returncode == 0
+    assert not (scratch / "golden" / "tiny" / "a040.png").exists()
+
+
+def test_update_writes_nothing_of_a_scene_whose_check_fails(scratch: Path) -> None:
+    (scratch / "scenes" / "linked.py").write_text(
+        LINKED.replace('agree("f2", "f2:euler")', 'agree("f2", "f3")')
+    )
+    result = inner_pytest(scratch, "--harness-update")
+    assert result.returncode == 1
+    assert "goldens not written" in result.stdout
+    assert not (scratch / "golden" / "linked").exists()
+    assert (scratch / "golden" / "tiny" / "manifest.json").is_file()
+
+
+def test_out_gets_results_and_evidence_and_junit_gets_metrics_and_attachments(
+    scratch: Path,
+) -> None:
+    result = inner_pytest(
+        scratch, "--harness-out", "hout", "--junitxml", "junit.xml",
+        "-o", "junit_logging=system-out",
+    )  # fmt: skip
+    assert result.returncode == 1
+    results = json.loads((scratch / "hout" / "results.json").read_text())
+    assert results["summary"]["frames"]["missing"] == 2
+    assert (scratch / "hout" / "tiny" / "a040.actual.png").is_file()
+    junit = (scratch / "junit.xml").read_text()
+    assert 'name="harness_status" value="missing"' in junit
+    assert f"[[ATTACHMENT|{scratch / 'hout' / 'tiny' / 'a040.actual.png'}]]" in junit
+    assert (
+        main(["update", "--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")])
+        == 0
+    )
+    inner_pytest(scratch, "--harness-out", "hout", "--junitxml", "junit.xml")
+    junit = (scratch / "junit.xml").read_text()
+    assert 'name="harness_status" value="pass"' in junit
+
+
+def test_xdist_workers_render_each_unit_once_and_their_results_merge(scratch: Path) -> None:
+    (scratch / "scenes" / "linked.py").write_text(LINKED)
+    main(["update", "--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")])
+    serial = inner_pytest(scratch, "--harness-out", "serial")
+    parallel = inner_pytest(scratch, "-n", "2", "--harness-out", "parallel")
+    assert serial.returncode == parallel.returncode == 0, parallel.stdout
+    assert "6 passed" in parallel.stdout
+    one = json.loads((scratch / "serial" / "results.json").read_text())
+    two = json.loads((scratch / "parallel" / "results.json").read_text())
+    assert two.pop("shards")
+    for document, out in ((one, "serial"), (two, "parallel")):
+        document["work"]["out"] = ""
+        document["scenes"] = json.loads(
+            json.dumps(document["scenes"]).replace(str(scratch / out), "")
+        )
+    assert comparable(two) == comparable(one)
+    assert not (scratch / "parallel" / ".workers").exists()
+
+
+def test_an_update_under_xdist_writes_every_scene_once_and_its_results_merge(
+    scratch: Path,
+) -> None:
+    (scratch / "scenes" / "linked.py").write_text(LINKED)
+    parallel = inner_pytest(scratch, "-n", "2", "--harness-update", "--harness-out", "hout")
+    assert parallel.returncode == 0, parallel.stdout
+    assert "6 passed" in parallel.stdout
+    merged = json.loads((scratch / "hout" / "results.json").read_text())
+    assert not (scratch / "hout" / ".workers").exists()
+    assert (scratch / "hout" / "index.html").is_file()
+    assert merged["command"] == "update"
+    assert [s["scene"] for s in merged["scenes"]] == ["linked", "tiny"]
+    assert [[f["frame"] for f in s["frames"]] for s in merged["scenes"]] == [
+        ["f0", "f1", "f2", "f3"], ["a000", "a040"],
+    ]  # fmt: skip
+    assert {f["update"] for s in merged["scenes"] for f in s["frames"]} == {"added"}
+    assert len(merged["shards"]) == 2
+    golden = ["--golden", str(scratch / "golden")]
+    serial = scratch / "serial"
+    assert main(["check", "--scenes", str(scratch / "scenes"), *golden, "--out", str(serial)]) == 0
+    assert (
+        merged["work"]["goldens_sha256"]  # the goldens as they are once both workers wrote
+        == json.loads((serial / "results.json").read_text())["work"]["goldens_sha256"]
+    )
+
+
+def test_under_xdist_the_paths_a_failure_prints_are_where_the_evidence_is_merged(
+    scratch: Path,
+) -> None:
+    result = inner_pytest(scratch, "-n", "2", "--harness-out", "hout", "-rA")
+    assert result.returncode == 1
+    assert "2 failed" in result.stdout
+    assert ".workers" not in result.stdout
+    attachments = [
+        Path(line.split("|", 1)[1].rstrip("]"))
+        for line in result.stdout.splitlines()
+        if line.startswith("[[ATTACHMENT|")
+    ]
+    assert len(attachments) == 4  # two missing frames: each keeps its render and its depth
+    assert all(path.is_file() for path in attachments)
+    hint = result.stdout.split("accept with: ")[1].splitlines()[0].split("  ")[0]
+    assert f"--from {scratch / 'hout'} " in hint
+    assert main(shlex.split(hint)[1:]) == 0  # pasted, it accepts from the merged folder
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--harness-backend", "vulkan"], "ERROR: harness_backend 'vulkan': expected one of"),
+        (["--harness-scenes", "nowhere"], "ERROR: harness_scenes: "),
+        (["--harness-timeout", "soon"], "ERROR: harness_timeout 'soon'"),
+    ],
+)
+def test_a_bad_option_is_one_usage_error_line(scratch: Path, args: list[str], message: str) -> None:
+    result = inner_pytest(scratch, *args)
+    assert result.returncode == 4, result.stdout
+    assert message in result.stderr
+    assert "Traceback" not in result.stdout + result.stderr

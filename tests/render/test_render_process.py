@@ -1,0 +1,684 @@
+"""render.render_process: the renders of a child process, byte for byte, ahead of the judging."""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pickle
+import resource
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from harness.errors import RendererUnavailable, RenderFailed
+from harness.geometry import matrices
+from harness.render import render_process as render_process_module
+from harness.render.image import RenderedImage
+from harness.render.render_process import (
+    ANSWERS_AT_ONCE,
+    RenderProcess,
+    _Child,
+    _Ring,
+    _slots_for,
+    _spawn,
+    end_render_processes,
+    render_process,
+)
+from harness.render.renderer import PyrenderRenderer, RenderRequest, shared_renderer
+from harness.timeout import WorkTimedOut, deadline
+from tests.conftest import ROOT
+
+SIZES = [(64, 48), (96, 96)]
+
+
+def requests(count: int, size: tuple[int, int] = (64, 48)) -> list[RenderRequest]:
+    """A cube turning about a pivot, ``count`` steps of 7°."""
+    pivot = (0.2, -0.1, 0.1)
+    return [
+        RenderRequest(
+            matrices.rotation_about(
+                matrices.matrix_from_axis_angle((1, 2, 3), 7.0 * i, degrees=True), pivot
+            ),
+            pivot,
+            size,
+        )
+        for i in range(count)
+    ]
+
+
+def render(renderer: RenderProcess | PyrenderRenderer, request: RenderRequest) -> RenderedImage:
+    return renderer.render(request.transform, request.pivot, request.size)
+
+
+def same(image: RenderedImage, expected: RenderedImage) -> bool:
+    return image.color.tobytes() == expected.color.tobytes() and (
+        image.depth.tobytes() == expected.depth.tobytes()
+    )
+
+
+@pytest.fixture(scope="module")
+def gl() -> PyrenderRenderer:
+    return shared_renderer("osmesa")
+
+
+@pytest.fixture
+def process() -> Iterator[RenderProcess]:
+    """A render process of the test's own, ended after it."""
+    started = RenderProcess("osmesa")
+    yield started
+    started.close()
+
+
+def rendered_once(process: RenderProcess) -> tuple[RenderRequest, _Child]:
+    """A render done, and the child that did it."""
+    one = requests(1)[0]
+    render(process, one)
+    child = process._child
+    assert child is not None
+    return one, child
+
+
+def pid(process: RenderProcess) -> int:
+    child = process._child
+    assert child is not None
+    return child.process.pid
+
+
+def test_renders_are_this_process_s_renders_byte_for_byte(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    mixed = [
+        r for pair in zip(requests(6, SIZES[0]), requests(6, SIZES[1]), strict=True) for r in pair
+    ]
+    images = list(process.render_each(mixed))
+    assert len(images) == len(mixed)
+    for image, request in zip(images, mixed, strict=True):
+        assert image.size == request.size
+        assert same(image, render(gl, request))
+    one = mixed[3]
+    assert same(render(process, one), images[3])
+    labels = process.segment(one.transform, one.pivot, one.size)
+    assert labels.dtype == np.uint8
+    assert np.array_equal(labels, gl.segment(one.transform, one.pivot, one.size))
+
+
+def test_an_image_stays_as_it_was_when_its_slot_is_used_again(process: RenderProcess) -> None:
+    """More renders than the ring has slots: every image is its own copy, read-only."""
+    many = requests(80)
+    images = list(process.render_each(many))
+    first = render(process, many[0])
+    assert same(images[0], first)
+    assert not np.array_equal(images[0].color, images[1].color)
+    with pytest.raises(ValueError, match="read-only"):
+        images[0].color[0, 0, 0] = 1
+
+
+def test_an_image_the_same_as_the_last_shares_its_arrays_which_no_one_can_change(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """The representations of a frame agree: their images are copied out of the ring once."""
+    one, other = requests(2)
+    first, again, moved = process.render_each([one, one, other])
+    assert again.color is first.color
+    assert again.depth is first.depth
+    assert again.same_pixels(first)
+    assert moved.color is not first.color
+    assert not moved.same_pixels(first)
+    assert same(moved, render(gl, other))
+    for array in (first.color, first.depth, moved.color, moved.depth):
+        assert not array.flags.writeable
+
+
+def test_the_child_is_handed_the_requests_before_they_are_taken(process: RenderProcess) -> None:
+    drawn: list[int] = []
+
+    def lazily() -> Iterator[RenderRequest]:
+        for number, request in enumerate(requests(10)):
+            drawn.append(number)
+            yield request
+
+    images = process.render_each(lazily())
+    next(images)
+    assert len(drawn) == 10  # the ring of this size holds them all
+    assert len(list(images)) == 9
+
+
+def test_one_at_a_time_renders_between_the_renders_ahead(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """A failing frame's re-render and segmentation, while the scene's renders are pending."""
+    ahead = requests(20)
+    images = process.render_each(ahead)
+    taken = [next(images) for _ in range(5)]
+    again = render(process, ahead[2])
+    assert same(again, taken[2])
+    taken += list(images)
+    for image, request in zip(taken, ahead, strict=True):
+        assert same(image, render(gl, request))
+
+
+def test_renders_left_behind_when_a_scene_stops_early_are_dropped(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    ahead = requests(12)
+    images = process.render_each(ahead)
+    next(images)
+    images.close()  # the rest were sent; their answers must not be taken for others'
+    for request in ahead[-1:] + ahead[:2]:
+        assert same(render(process, request), render(gl, request))
+    for image, request in zip(process.render_each(ahead[:3]), ahead[:3], strict=True):
+        assert same(image, render(gl, request))
+
+
+def test_provenance_is_the_child_s_and_says_the_same(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    assert process.provenance == gl.provenance
+
+
+def test_provenance_asked_with_the_context_is_asked_again_of_a_child_that_replaced_it(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """``open`` asks for provenance without waiting for its answer; a child ended before
+    it answered takes the question with it, and the next child is asked."""
+    stopped = pid(process)
+    os.kill(stopped, signal.SIGSTOP)  # it answers neither the context nor the provenance
+    with pytest.raises(WorkTimedOut), deadline(0.5, "opening"):
+        process.open((64, 48))
+    assert process._child is None  # the wait was stopped: the child was ended
+    assert process.provenance == gl.provenance
+    assert pid(process) != stopped
+
+
+def answered_together(size: tuple[int, int], messages: list[tuple[Any, ...]]) -> list[int]:
+    """How many answers each message of a fresh child holds, for a ring of ``size`` and
+    then ``messages``, all sent before it reads any (it is still importing pyrender)."""
+    child = _spawn("osmesa", first=0)
+    child.sock.settimeout(60)
+    try:
+        ring, fd = _Ring.create(size)
+        socket.send_fds(child.sock, [pickle.dumps(("ring", size, ring.slots))], [fd])
+        os.close(fd)
+        for message in messages:
+            child.sock.send(pickle.dumps(message))
+        counts: list[int] = []
+        while sum(counts) < 1 + len(messages):
+            answers = pickle.loads(child.sock.recv(1 << 16))
+            assert all(kind == "ok" for kind, _ in answers), answers
+            counts.append(len(answers))
+    finally:
+        child.process.kill()
+        child.process.wait()
+        child.sock.close()
+    return counts
+
+
+def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_once(
+    gl: PyrenderRenderer,
+) -> None:
+    child = _spawn("osmesa", first=0)
+    child.sock.settimeout(60)
+    try:
+        for _ in range(6):
+            child.sock.send(pickle.dumps(("provenance",)))
+        messages = [pickle.loads(child.sock.recv(1 << 16)) for _ in range(2)]
+    finally:
+        child.process.kill()
+        child.process.wait()
+        child.sock.close()
+    assert [len(m) for m in messages] == [ANSWERS_AT_ONCE, 6 - ANSWERS_AT_ONCE]
+    assert all(answer == ("ok", gl.provenance) for m in messages for answer in m)
+
+
+@pytest.mark.parametrize(
+    ("size", "slots", "counts"),
+    [
+        ((256, 256), 64, [1 + 3]),  # the ring's answer and three renders' together
+        ((512, 512), 18, [1 + 1, 1, 1]),  # a render's answer never waits: 18 slots
+        ((1024, 1024), 8, [1 + 1, 1, 1]),
+    ],
+)
+def test_a_render_s_answer_waits_for_others_only_where_the_ring_has_slots_to_spare(
+    size: tuple[int, int], slots: int, counts: list[int]
+) -> None:
+    """An answer held back keeps its slot from the renders ahead: 64 slots (256²) hold
+    up to four answers, 18 (512²) and 8 (1024²) none, so a small ring never stalls."""
+    ring, fd = _Ring.create(size)
+    os.close(fd)
+    assert ring.slots == slots  # 32 MiB of 7-byte pixels, but at least 8 slots
+    turns = requests(3, size)
+    renders = [("render", size, slot, r.transform, r.pivot) for slot, r in enumerate(turns)]
+    assert answered_together(size, renders) == counts
+
+
+@pytest.mark.parametrize(
+    ("size", "slots"),
+    [
+        ((1, 1), 64),  # at most 64
+        ((256, 256), 64),  # 32 MiB hold 73 images of 448 KiB
+        ((512, 512), 18),  # and 18 of 1.75 MiB
+        ((1024, 1024), 8),  # 4 of 7 MiB: 8 at the least (56 MiB)
+        ((1920, 1080), 8),  # 2 of 13.8 MiB: 8 (111 MiB)
+        ((2048, 2048), 4),  # 8 of 28 MiB would pass 128 MiB, which holds 4
+        ((4096, 4096), 2),  # 128 MiB hold 1 of 112 MiB: 2 in any case
+    ],
+)
+def test_a_ring_holds_enough_slots_to_carry_the_child_over_a_pause_within_bounds(
+    size: tuple[int, int], slots: int
+) -> None:
+    assert _slots_for(size) == slots
+
+
+def test_an_answer_that_came_with_a_message_whose_reading_was_stopped_is_dropped(
+    process: RenderProcess, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A time limit that lands while a message of answers is copied out ends the child;
+    the answer of the render waited for, copied out already, is not left behind."""
+    ahead = requests(8)
+    render(process, ahead[0])  # the ring is made and the context warm
+    process.provenance  # noqa: B018  (its answer is taken)
+    stopped = pid(process)
+    os.kill(stopped, signal.SIGSTOP)  # the renders below all wait when it goes on,
+    threading.Timer(0.3, os.kill, (stopped, signal.SIGCONT)).start()  # so four come at once
+    copies = 0
+    copy_out = render_process_module._copy_out
+
+    def copy_then_stop(*args: Any) -> Any:
+        nonlocal copies
+        copies += 1
+        if copies == 2:
+            raise WorkTimedOut("the limit, on the second answer of the message")
+        return copy_out(*args)
+
+    monkeypatch.setattr(render_process_module, "_copy_out", copy_then_stop)
+    with pytest.raises(WorkTimedOut):
+        next(process.render_each(ahead))
+    assert process._answers == {}
+    assert process._child is None  # ended: its numbering cannot be trusted
+
+
+def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one, child = rendered_once(process)
+    dead = child.process.pid
+    os.kill(dead, signal.SIGSTOP)  # it cannot answer the request below before it dies
+    threading.Timer(0.3, os.kill, (dead, signal.SIGKILL)).start()
+    with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
+        render(process, one)
+    image = render(process, one)
+    assert pid(process) != dead
+    assert same(image, render(gl, one))
+
+
+def test_a_child_found_dead_while_it_owed_nothing_is_replaced_before_the_next_render(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one, child = rendered_once(process)
+    child.process.kill()
+    child.process.wait()
+    assert same(render(process, one), render(gl, one))
+    assert pid(process) != child.process.pid
+
+
+def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """What the dead child answered before it died is served, each image its own
+    request's; what it had not answered fails, and is never taken from the next child."""
+    *ahead, one = requests(11)
+    images = process.render_each(ahead)
+    served = [next(images)]
+    os.kill(pid(process), signal.SIGKILL)
+    with pytest.raises(RenderFailed, match="killed by SIGKILL"):
+        render(process, one)
+    assert same(render(process, one), render(gl, one))  # the next child's
+    failure = ""
+    try:
+        served.extend(images)
+    except RenderFailed as exc:
+        failure = str(exc)
+    assert failure == "the osmesa render process was stopped" or len(served) == len(ahead)
+    for image, request in zip(served, ahead, strict=False):
+        assert same(image, render(gl, request))
+
+
+def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one, child = rendered_once(process)
+    hung = child.process.pid
+    os.kill(hung, signal.SIGSTOP)  # as if stuck in the driver
+    started = time.monotonic()
+    with pytest.raises(WorkTimedOut), deadline(0.5, "the hung render"):
+        render(process, one)
+    assert time.monotonic() - started < 5
+    with pytest.raises(ProcessLookupError):
+        os.kill(hung, 0)  # ended and reaped
+    assert same(
+        render(process, one),
+        render(gl, one),
+    )
+
+
+def test_a_backend_that_cannot_start_is_told_in_one_line(
+    capfd: pytest.CaptureFixture[str],
+) -> None:
+    broken = RenderProcess("vulkan")
+    try:
+        with pytest.raises(RendererUnavailable, match="backend 'vulkan' is not supported") as e:
+            broken.provenance  # noqa: B018
+    finally:
+        broken.close()
+    assert "\n" not in str(e.value)
+    assert "Traceback" not in capfd.readouterr().err  # the child's stderr is this one's
+
+
+def test_a_terminal_s_ctrl_c_as_the_child_starts_is_this_process_s_alone() -> None:
+    """Ctrl-C goes to the terminal's whole process group; the child is not in it, so it
+    cannot die of it (or print a traceback) while still importing."""
+    script = textwrap.dedent(
+        """
+        import os, signal
+        from harness.render.render_process import render_process
+        signal.signal(signal.SIGINT, lambda *_: None)  # handled here (not ignored, which
+        # a child would inherit): the child starts with the default, fatal one
+        process = render_process("osmesa")
+        os.killpg(os.getpgrp(), signal.SIGINT)  # at once: the child is still starting
+        print(process.provenance.backend, flush=True)
+        """
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True, text=True, cwd=ROOT, timeout=120, start_new_session=True,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "osmesa"
+    assert "Traceback" not in done.stderr
+
+
+def test_the_child_imports_this_harness_not_one_in_the_current_folder(
+    tmp_path: Path, process: RenderProcess
+) -> None:
+    shadow = tmp_path / "harness"
+    shadow.mkdir()
+    (shadow / "__init__.py").write_text("raise SystemExit('a harness in the current folder')\n")
+    here = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        fresh = RenderProcess("osmesa")
+        try:
+            assert fresh.provenance == process.provenance
+        finally:
+            fresh.close()
+    finally:
+        os.chdir(here)
+
+
+def test_the_child_ends_itself_when_this_process_ends_however_it_ends() -> None:
+    script = textwrap.dedent(
+        """
+        import os
+        from harness.render.render_process import render_process
+        process = render_process("osmesa")
+        print(process.provenance.backend, process._child.process.pid, flush=True)
+        os.kill(os.getpid(), 9)
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == -signal.SIGKILL
+    backend, child = done.stdout.split()
+    assert backend == "osmesa"
+    deadline_at = time.monotonic() + 10
+    while alive(int(child)) and time.monotonic() < deadline_at:
+        time.sleep(0.05)
+    assert not alive(int(child))
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for its reaper has ended)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProcess) -> None:
+    done: list[bool] = []
+    process.meanwhile(lambda: done.append(True))
+    assert done == []  # not when it is handed over: when this process would wait
+    process.provenance  # noqa: B018
+    render(process, requests(1)[0])
+    assert done == [True]
+
+
+def test_one_render_process_per_backend_and_process() -> None:
+    assert render_process("osmesa") is render_process("osmesa")
+
+
+def test_the_render_process_asked_for_again_starts_its_child_again_at_once() -> None:
+    """``check`` run again in the same process (``main(argv)``) lets its child go at
+    the end of each run; the next run's child starts as early as the first did."""
+    shared = render_process("osmesa")
+    shared.close(wait=False)
+    assert render_process("osmesa")._child is not None
+
+
+def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
+    gl: PyrenderRenderer,
+) -> None:
+    """The child keeps the socket's number, and a parent may hold thousands of files:
+    nothing waits on it with ``select``, which takes numbers below 1024 only."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and hard < 1200:
+        pytest.skip(f"this machine allows {hard} open files")
+    resource.setrlimit(resource.RLIMIT_NOFILE, (max(soft, 1200), hard))
+    held: list[int] = []
+    try:
+        while not held or held[-1] < 1100:
+            held.append(os.open(os.devnull, os.O_RDONLY))
+        high = RenderProcess("osmesa")
+        try:
+            child = high._child
+            assert child is not None
+            assert child.sock.fileno() >= 1024
+            many = requests(6)
+            images = list(high.render_each(many))
+        finally:
+            high.close()
+    finally:
+        for fd in held:
+            os.close(fd)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+    for image, request in zip(images, many, strict=True):
+        assert same(image, render(gl, request))
+
+
+def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
+    from harness.render.render_process import _same
+
+    depth = np.zeros((5, 7), np.float32)
+    assert _same(depth, depth.copy())
+    negative = depth.copy()
+    negative[4, 6] = -0.0  # equal as a number, another golden hash
+    assert not _same(negative, depth)
+    words = np.zeros((4, 8), np.float32)  # 128 bytes: compared as 8-byte words
+    negative_word = words.copy()
+    negative_word[3, 7] = -0.0
+    assert _same(words, words.copy())
+    assert not _same(negative_word, words)
+    color = np.zeros((5, 7, 3), np.uint8)  # 105 bytes: no 8-byte words
+    changed = color.copy()
+    changed[4, 6, 2] = 1
+    assert _same(color, color.copy())
+    assert not _same(changed, color)
+
+
+def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
+    """What ``harness.cli.end_process`` calls: the child is waited for (its time is the
+    command's), and so is one let go as a run ended; a later render, in a process that
+    goes on, starts another."""
+    shared = render_process("osmesa")
+    one, let_go = rendered_once(shared)
+    shared.close(wait=False)  # as check does when its run is done
+    _, child = rendered_once(shared)
+    end_render_processes()
+    assert let_go.process.returncode is not None
+    assert child.process.returncode is not None
+    assert shared._child is None
+    assert render(shared, one).size == one.size
+
+
+def test_a_child_let_go_without_waiting_is_killed_now_and_reaped_by_the_next_close(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    one, child = rendered_once(process)
+    process.close(wait=False)
+    assert child.process.returncode is None  # not waited for
+    assert child.sock.fileno() == -1
+    assert same(render(process, one), render(gl, one))  # a new child renders
+    process.close()
+    assert child.process.returncode == -signal.SIGKILL
+
+
+def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
+    process: RenderProcess,
+) -> None:
+    """A process that lets children go run after run (``main(argv)`` called again and
+    again) holds no more than the last ones unreaped."""
+    gone = []
+    for _ in range(3):
+        _, child = rendered_once(process)
+        process.close(wait=False)
+        while Path(f"/proc/{child.process.pid}/stat").read_text().split()[2] != "Z":
+            time.sleep(0.01)  # killed, not yet reaped
+        gone.append(child.process)
+    assert process._unreaped == gone[-1:]
+    for earlier in gone[:-1]:
+        with pytest.raises(ChildProcessError):
+            os.waitpid(earlier.pid, os.WNOHANG)  # reaped already
+
+
+def stage_arrays() -> list[bytes]:
+    """Every array pyrender is given for the stage, node by node (each primitive's
+    positions, normals, colours and indices, and the node's pose), in a fixed order."""
+    from harness.render.stage import Stage
+
+    stage = Stage()
+    nodes = []
+    for node in stage.scene.get_nodes():
+        arrays = [np.asarray(stage.scene.get_pose(node))]
+        for primitive in getattr(node.mesh, "primitives", ()):
+            for name in ("positions", "normals", "color_0", "indices"):
+                value = getattr(primitive, name)  # indices: None, unless indexed
+                arrays.append(np.zeros(0) if value is None else np.asarray(value))
+        nodes.append(b"".join(a.dtype.str.encode() + a.tobytes() for a in arrays))
+    return sorted(nodes)
+
+
+def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this_process_does(
+    gl: PyrenderRenderer, tmp_path: Path
+) -> None:
+    """The render process's start: pyrender without its viewer (pyglet) and without scipy
+    (trimesh's soft dependency), a context opened and warmed by a first render that is
+    dropped; the stage is this process's array for array, the renders after are this
+    process's byte for byte, and what was left out says why it cannot be used."""
+    one = requests(1, (80, 56))[0]
+    script = tmp_path / "child.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import importlib.util, pickle, sys
+            from harness.render.render_process import _warm_up
+            _warm_up("osmesa")
+            import numpy as np
+            import pyrender
+            from harness.render.renderer import shared_renderer
+            from tests.render.test_render_process import stage_arrays
+            assert "pyglet" not in sys.modules, "pyglet was imported"
+            assert sys.modules["scipy"] is None, "scipy was imported"
+            assert importlib.util.find_spec("scipy") is None, "scipy was found"
+            try:
+                pyrender.Viewer(None)
+            except RuntimeError as exc:
+                print(exc)
+            try:
+                import scipy
+            except ModuleNotFoundError as exc:
+                print(exc)
+            renderer = shared_renderer("osmesa")
+            renderer.open((80, 56))
+            renderer.warm((80, 56))
+            image = renderer.render(np.array({one.transform.tolist()}), {one.pivot}, (80, 56))
+            pixels = image.color.tobytes() + image.depth.tobytes()
+            sys.stdout.buffer.write(pickle.dumps((stage_arrays(), pixels)))
+            """
+        )
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)],
+        capture_output=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        timeout=60,
+        check=True,
+    )
+    viewer, unused, answer = done.stdout.split(b"\n", 2)
+    assert viewer == b"pyrender's viewer is not loaded in the render process"
+    assert unused == b"import of scipy halted; None in sys.modules"
+    arrays, pixels = pickle.loads(answer)
+    assert arrays == stage_arrays()
+    expected = render(gl, one)
+    assert pixels == expected.color.tobytes() + expected.depth.tobytes()
+
+
+def test_what_the_render_process_leaves_out_is_left_out_only_if_not_loaded_already(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """In a process that has loaded scipy already (this one: the judging needs it), it
+    stays loaded, and importing more of it works."""
+    import scipy
+
+    monkeypatch.setitem(sys.modules, "scipy", scipy)  # put back, whatever happens
+    monkeypatch.setitem(sys.modules, "pyrender.viewer", None)  # the stand-in: not here
+    render_process_module._without_what_rendering_never_uses()
+    assert sys.modules["scipy"] is scipy
+    importlib.import_module("scipy.ndimage")
+
+
+def test_each_size_is_warmed_once_however_often_its_context_is_opened(
+    gl: PyrenderRenderer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``run_unit`` opens the context before every scene: only the first warms it."""
+    rendered: list[tuple[int, int]] = []
+    monkeypatch.setattr(gl, "render_into", lambda *args: rendered.append(args[2]))
+    for size in ((40, 24), (40, 24), (24, 40), (40, 24)):
+        gl.warm(size)
+    assert rendered == [(40, 24), (24, 40)]
+
+
+def test_a_time_limit_that_ends_a_scene_midway_leaves_the_renders_after_it_right(
+    process: RenderProcess, gl: PyrenderRenderer
+) -> None:
+    """Wherever the signal lands (waiting, copying an answer out, or judging), what
+    follows gets its own images."""
+    ahead = requests(40)
+
+    def judge_slowly() -> None:
+        for _ in process.render_each(ahead):
+            time.sleep(0.02)  # judging, slower than the child renders
+
+    with pytest.raises(WorkTimedOut), deadline(0.3, "a slow scene"):
+        judge_slowly()
+    for request in (ahead[0], ahead[-1]):
+        assert same(render(process, request), render(gl, request))
