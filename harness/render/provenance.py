@@ -1,8 +1,11 @@
-"""Where pixels came from: GL strings, library versions and the CPU.
+"""Where pixels came from: the renderer, GL strings, library versions and the CPU.
 
-llvmpipe's output can differ slightly between CPU vendors and Mesa versions,
-so every golden records this, and ``check`` shows both sides when a frame
-fails on a machine unlike the one that made the goldens.
+A run records all of it (``results.json``, the report).  Goldens record only
+what their pixels depend on, :data:`RENDERER_FIELDS`: the backend and the GL
+renderer string (which names llvmpipe's LLVM version and vector width).
+Nothing about the machine is in a golden, so the same pixels give the same
+files on every machine; ``check`` names the renderer fields that differ when
+a frame fails against goldens another renderer made.
 """
 
 from __future__ import annotations
@@ -13,6 +16,9 @@ from dataclasses import asdict, dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
+
+#: The fields a golden records: what made its pixels, never the machine that ran it.
+RENDERER_FIELDS = ("backend", "gl_renderer")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -34,10 +40,18 @@ class Provenance:
     def from_dict(cls, values: dict[str, Any]) -> Provenance:
         return cls(**{name: str(values.get(name, "")) for name in cls.__dataclass_fields__})
 
-    def differences(self, other: Provenance) -> list[str]:
-        """``field: ours != theirs`` for every field that differs."""
-        ours, theirs = self.to_dict(), other.to_dict()
-        return [f"{k}: {theirs[k]!r} -> {ours[k]!r}" for k in ours if ours[k] != theirs[k]]
+    def renderer(self) -> dict[str, str]:
+        """The fields of :data:`RENDERER_FIELDS`: what a golden records of its pixels' source."""
+        return {name: getattr(self, name) for name in RENDERER_FIELDS}
+
+    def renderer_differences(self, recorded: dict[str, Any]) -> list[str]:
+        """``field: 'recorded' -> 'ours'`` for each renderer field that differs from what a
+        golden ``recorded`` (a field it lacks is not told)."""
+        return [
+            f"{name}: {str(recorded[name])!r} -> {getattr(self, name)!r}"
+            for name in RENDERER_FIELDS
+            if name in recorded and str(recorded[name]) != getattr(self, name)
+        ]
 
 
 def collect_provenance(backend: str) -> Provenance:

@@ -276,7 +276,7 @@ def _provenance_differences(store: GoldenStore, scene: str, run: Provenance) -> 
         return []  # a corrupt manifest is rewritten whole, as update does
     if manifest is None:
         return []
-    return run.differences(Provenance.from_dict(manifest.provenance))
+    return run.renderer_differences(manifest.provenance)
 
 
 def _by_scene(candidates: tuple[Candidate, ...]) -> Iterator[tuple[str, list[Candidate]]]:

@@ -209,8 +209,7 @@ def _check_scene(
     if evidence is not None:
         evidence.finish()  # the scene's pictures are on disk before its result is
     if manifest is not None and any(f.status == Status.FAIL for f in frames):
-        made_by = Provenance.from_dict(manifest.provenance)
-        differences = renderer.provenance.differences(made_by)
+        differences = renderer.provenance.renderer_differences(manifest.provenance)
         if differences:
             notes.append("goldens were made elsewhere: " + "; ".join(differences))
             frames = [_made_elsewhere(f, tuple(differences)) for f in frames]

@@ -13,12 +13,13 @@
 * Goldens change only through :class:`SceneUpdate`: the scene's new folder
   is built complete beside the old one, and swapped in whole only when the
   whole scene rendered and agreed (:mod:`harness.store.journal` holds the design).
-* Goldens depend only on the present: an update leaves the files that an
-  update into an empty folder would write.  A frame's files are kept only
-  when its pixels, its inputs and the renderer's provenance are what they
-  already record (the PNG's metadata holds inputs and provenance, so a
-  changed input rewrites that PNG even when no pixel changed); every other
-  frame is written anew, and frames named by the old manifest that the
+* Goldens depend only on the present, never on the machine: an update
+  leaves the files that an update into an empty folder would write.  A PNG
+  holds its pixels alone, and the manifest records the renderer that made
+  them (:data:`~harness.render.provenance.RENDERER_FIELDS`), not the CPU
+  that ran it.  A frame's files and entry are kept byte for byte when its
+  pixels, its inputs and that renderer are what they already record; every
+  other frame is written anew, and frames named by the old manifest that the
   scene no longer declares are removed.  Files in a scene folder that no
   valid manifest names are the user's: kept, and reported.
 """
@@ -228,13 +229,7 @@ class SceneUpdate:
             return UpdateOutcome.UNCHANGED
         self.staging.mkdir(parents=True, exist_ok=True)
         color, depth = self.staging / paths.color.name, self.staging / paths.depth.name
-        metadata = {
-            "scene": self.scene,
-            "frame": frame,
-            "inputs": json.dumps(inputs, sort_keys=True),
-            "provenance": json.dumps(self.provenance.to_dict(), sort_keys=True),
-        }
-        write_png(color, image.color, metadata)
+        write_png(color, image.color)
         write_exr(depth, image.depth)
         for path in (color, depth):
             fsync_file(path)
@@ -260,7 +255,7 @@ class SceneUpdate:
         manifest = Manifest(
             scene=self.scene,
             tolerance=self.tolerance.to_dict(),
-            provenance=self.provenance.to_dict(),
+            provenance=self.provenance.renderer(),
             frames=self.entries,
         )
         self._manifest_text = text = manifest.to_json()
@@ -297,7 +292,7 @@ class SceneUpdate:
             old is not None
             and self.old is not None
             and old.inputs == inputs
-            and self.old.provenance == self.provenance.to_dict()
+            and all(self.old.provenance.get(k) == v for k, v in self.provenance.renderer().items())
             and self.store.fast_match(self.old, self.scene, frame, image)
         )
 

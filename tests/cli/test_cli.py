@@ -127,10 +127,10 @@ def test_update_then_check_round_trip(capsys: pytest.CaptureFixture[str], projec
         "a090.depth.exr", "a090.png", "manifest.json",
     ]  # fmt: skip
     _, metadata = read_png(project.golden / "tiny" / "a040.png")
-    assert metadata["scene"] == "tiny"
-    assert metadata["frame"] == "a040"
-    assert json.loads(metadata["inputs"])["axis_angle"]["angle_deg"] == 40
-    assert json.loads(metadata["provenance"])["backend"] == "osmesa"
+    assert metadata == {}  # a golden holds its pixels alone: nothing of the machine
+    manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
+    assert manifest["frames"]["a040"]["inputs"]["axis_angle"]["angle_deg"] == 40
+    assert sorted(manifest["provenance"]) == ["backend", "gl_renderer"]
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 0, out
 
@@ -328,21 +328,21 @@ def test_a_regression_fails_with_evidence(
     assert failed[0]["metrics"]["differing_pixels"] > 0
 
 
-def test_a_failure_notes_how_this_machine_differs_from_the_goldens(
+def test_a_failure_notes_how_this_renderer_differs_from_the_goldens(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
     project.write_scene("tiny", [0, 40])
     assert main(["update", *project.args()]) == 0
     manifest_path = project.golden / "tiny" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
-    manifest["provenance"]["cpu_model"] = "Some Other CPU"
+    manifest["provenance"]["gl_renderer"] = "Some Other Renderer"
     manifest_path.write_text(json.dumps(manifest))
     source = project.scenes / "tiny.py"
     source.write_text(source.read_text().replace("angle=angle", "angle=angle + 1"))
     capsys.readouterr()
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
-    assert "NOTE    tiny: goldens were made elsewhere: cpu_model: 'Some Other CPU' ->" in out
+    assert "NOTE    tiny: goldens were made elsewhere: gl_renderer: 'Some Other Renderer' ->" in out
 
 
 def test_an_interrupted_update_leaves_nothing_behind(
@@ -694,37 +694,13 @@ def _manifests(snapshot: dict[str, bytes]) -> dict[str, dict[str, Any]]:
 
 
 def _made_here(capsys: pytest.CaptureFixture[str], project: Project) -> None:
-    """``update`` of the committed goldens copied into ``project``, on this machine.
-
-    The files record the renderer that wrote them, its CPU too
-    (:mod:`harness.render.provenance`).  Where this machine's renderer (asked on its
-    own, not through ``update``) is the committed goldens', no byte changes;
-    elsewhere every frame is rewritten with the same pixels, and the
-    manifests change in their provenance (to this machine's) and their PNGs'
-    hashes alone.
-    """
-    from harness.render.renderer import shared_renderer
-
+    """``update`` of the committed goldens copied into ``project`` changes no byte: they
+    hold nothing of the machine that made them, and this renderer's pixels are theirs."""
     committed = project.snapshot()
-    here = shared_renderer("osmesa").provenance.to_dict()
     status, out, _ = run(capsys, "update", *project.args())
     assert status == 0, out
-    before, after = _manifests(committed), _manifests(project.snapshot())
-    if all(manifest["provenance"] == here for manifest in before.values()):
-        assert project.snapshot() == committed
-        return
-    frames = sum(len(manifest["frames"]) for manifest in before.values())
-    assert f"update: 0 added, {frames} changed, 0 unchanged, 0 removed" in out
-    for path, manifest in after.items():
-        assert manifest["provenance"] == here
-        assert _but_provenance(manifest) == _but_provenance(before[path])
-
-
-def _but_provenance(manifest: dict[str, Any]) -> dict[str, Any]:
-    """A manifest without its provenance, nor its PNGs' hashes (a PNG holds the provenance
-    in its text): the pixels' hashes, the EXRs', the inputs, the tolerance are left."""
-    frames = {name: {**entry, "png_sha256": None} for name, entry in manifest["frames"].items()}
-    return {**manifest, "provenance": None, "frames": frames}
+    assert " 0 added, 0 changed," in out
+    assert project.snapshot() == committed
 
 
 def test_deleted_goldens_are_recreated_byte_for_byte(

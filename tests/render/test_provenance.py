@@ -37,13 +37,29 @@ def test_from_dict_reads_an_older_manifest_with_fields_missing_or_extra() -> Non
     assert Provenance.from_dict({"numpy": 2}).numpy == "2"  # values are strings
 
 
-def test_differences_name_each_field_that_changed_theirs_then_ours() -> None:
-    here = replace(MADE, mesa_version="23.0.0", cpu_vendor="AuthenticAMD")
-    assert here.differences(MADE) == [
-        "mesa_version: '22.3.6' -> '23.0.0'",
-        "cpu_vendor: 'GenuineIntel' -> 'AuthenticAMD'",
+def test_a_golden_records_the_renderer_and_nothing_of_the_machine() -> None:
+    assert MADE.renderer() == {
+        "backend": "osmesa",
+        "gl_renderer": "llvmpipe (LLVM 15.0.6, 256 bits)",
+    }
+    other_cpu = replace(MADE, cpu_vendor="AuthenticAMD", cpu_model="AMD EPYC 7B13")
+    assert other_cpu.renderer() == MADE.renderer()
+
+
+def test_renderer_differences_name_the_renderer_fields_recorded_then_ours() -> None:
+    recorded = MADE.to_dict()  # an older manifest recorded every field
+    assert (
+        replace(MADE, cpu_vendor="AuthenticAMD", mesa_version="23.0.0").renderer_differences(
+            recorded
+        )
+        == []
+    )
+    wider = replace(MADE, gl_renderer="llvmpipe (LLVM 15.0.6, 128 bits)", backend="egl")
+    assert wider.renderer_differences(recorded) == [
+        "backend: 'osmesa' -> 'egl'",
+        "gl_renderer: 'llvmpipe (LLVM 15.0.6, 256 bits)' -> 'llvmpipe (LLVM 15.0.6, 128 bits)'",
     ]
-    assert MADE.differences(MADE) == []
+    assert wider.renderer_differences({"backend": "egl"}) == []  # a field not recorded
 
 
 def test_cpu_is_read_from_proc_cpuinfo(monkeypatch: pytest.MonkeyPatch) -> None:

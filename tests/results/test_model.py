@@ -128,7 +128,7 @@ def normalised(document: Any, root: Path) -> Any:
 @pytest.fixture
 def checked(project: Project) -> tuple[RunResult, Project]:
     """Goldens made by ``update`` from one version of the scenes, checked against another
-    on a machine that differs in one provenance field."""
+    by a renderer that differs in its GL renderer string."""
     write(project, "alpha", ALPHA_BEFORE)
     write(project, "beta", COMPOSED.format(name="beta", checks="None"))
     store, renderer = GoldenStore(project.golden), FakeRenderer()
@@ -138,7 +138,7 @@ def checked(project: Project) -> tuple[RunResult, Project]:
     write(project, "broken", BROKEN)
     evidence = EvidenceFolder(project.out, golden_root=project.golden)
     evidence.reset()
-    elsewhere = FakeRenderer(replace(FAKE_PROVENANCE, cpu_model="another CPU"))
+    elsewhere = FakeRenderer(replace(FAKE_PROVENANCE, gl_renderer="another renderer"))
     return run_check(load_suite(project.scenes), [], store, elsewhere, evidence), project
 
 
@@ -195,7 +195,10 @@ def test_the_check_run_covers_every_status(checked: tuple[RunResult, Project]) -
     assert any(f.evidence.diff for s in run.scenes for f in s.frames)
     assert any(c.evidence.diff for s in run.scenes for c in s.checks)
     notes = [n for s in run.scenes for n in s.notes]
-    assert notes == ["goldens were made elsewhere: cpu_model: '' -> 'another CPU'"]
+    assert notes == [
+        "goldens were made elsewhere: gl_renderer: 'FakeRenderer (tests/fakes.py)' -> "
+        "'another renderer'"
+    ]
 
 
 def test_the_update_run_covers_every_outcome(updated: tuple[RunResult, Project]) -> None:

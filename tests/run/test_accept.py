@@ -176,20 +176,23 @@ def test_another_renderers_run_needs_force(
     regressed(project, capsys)
     manifest_path = project.golden / "tiny" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
-    manifest["provenance"]["cpu_model"] = "Some Other CPU"
+    manifest["provenance"]["gl_renderer"] = "Some Other Renderer"
     manifest_path.write_text(json.dumps(manifest))
     before = project.snapshot()
     status, out, _ = run(capsys, *accept(project=project))
     assert status == 1
     refusal = next(line for line in out.splitlines() if line.startswith("REFUSED tiny:"))
-    assert "the run's renderer differs from the goldens': cpu_model: 'Some Other CPU' ->" in refusal
+    assert (
+        "the run's renderer differs from the goldens': gl_renderer: 'Some Other Renderer' ->"
+        in refusal
+    )
     assert project.snapshot() == before
     forced = refusal.split("promote anyway with: ")[1]
     assert forced.startswith("harness accept --from ")
     assert forced.endswith(f"--force --golden {project.golden}")
     status, out, _ = run(capsys, *accept("--force", project=project))
     assert status == 0
-    assert "NOTE    tiny: promoted from another renderer: cpu_model" in out
+    assert "NOTE    tiny: promoted from another renderer: gl_renderer" in out
     assert main(["check", *project.args("--out", str(project.root / "again"))]) == 0
     capsys.readouterr()
 

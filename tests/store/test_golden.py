@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,8 +36,10 @@ class Written:
     removed: tuple[str, ...]
 
 
-def write(store: GoldenStore, frames: dict[str, int]) -> Written:
-    update = SceneUpdate(store, "scene", Tolerance(), PROVENANCE)
+def write(
+    store: GoldenStore, frames: dict[str, int], provenance: Provenance = PROVENANCE
+) -> Written:
+    update = SceneUpdate(store, "scene", Tolerance(), provenance)
     outcomes = {
         name: update.add(name, image(seed), {"seed": seed}) for name, seed in frames.items()
     }
@@ -69,6 +71,38 @@ def test_manifest_records_hashes_inputs_and_provenance(tmp_path: Path) -> None:
     assert entry.inputs == {"seed": 1}
     assert manifest.provenance["gl_renderer"] == "llvmpipe"
     assert manifest.tolerance == Tolerance().to_dict()
+
+
+def snapshot(root: Path) -> dict[str, bytes]:
+    files = sorted(p for p in root.rglob("*") if p.is_file())
+    return {str(p.relative_to(root)): p.read_bytes() for p in files}
+
+
+def test_another_cpu_with_the_same_pixels_changes_no_byte(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1, "b": 2})
+    made = snapshot(tmp_path)
+    amd = replace(PROVENANCE, cpu_vendor="AuthenticAMD", cpu_model="AMD EPYC 7B13")
+    again = write(store, {"a": 1, "b": 2}, amd)
+    assert set(again.outcomes.values()) == {UpdateOutcome.UNCHANGED}
+    assert snapshot(tmp_path) == made
+    for name, data in made.items():  # nothing of either machine is in any file
+        assert b"AuthenticAMD" not in data, name
+        assert b"4.5 Mesa" not in data, name
+
+
+def test_another_gl_renderer_rewrites_the_manifest_and_no_pixel_file(tmp_path: Path) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, {"a": 1})
+    made = snapshot(tmp_path)
+    wider = replace(PROVENANCE, gl_renderer="llvmpipe (LLVM 15.0.6, 128 bits)")
+    again = write(store, {"a": 1}, wider)
+    assert again.outcomes == {"a": UpdateOutcome.CHANGED}  # judged by another renderer
+    now = snapshot(tmp_path)
+    assert {name for name in made if now[name] != made[name]} == {f"scene/{MANIFEST}"}
+    manifest = store.manifest("scene")
+    assert manifest is not None
+    assert manifest.provenance == {"backend": "osmesa", "gl_renderer": wider.gl_renderer}
 
 
 def test_fast_path_needs_matching_pixels_and_untouched_files(tmp_path: Path) -> None:
