@@ -76,7 +76,7 @@ sets ``PYTHONDONTWRITEBYTECODE`` (this machine does), every run of the
 harness would otherwise compile its modules from source (about 45 ms),
 which no installed harness pays.  The warm-up run of each pair fills it.
 
-The table at the end is the README's.
+The table at the end is the one in docs/performance.md ("Today's figures").
 """
 
 from __future__ import annotations

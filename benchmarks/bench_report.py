@@ -209,7 +209,7 @@ def main() -> None:
         passing_files = [read_results(passing)]
 
         def cold_build() -> None:  # as a check process pays it: a fresh environment, whose
-            # templates load from their precompiled code (harness.results.report.precompiled)
+            # templates load from jinja2's bytecode cache, as a second check's do
             report_page._environment.cache_clear()
             build_report(passing_files, passing)
 

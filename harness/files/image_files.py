@@ -45,6 +45,8 @@ if TYPE_CHECKING:
 METADATA_PREFIX = "harness:"
 #: zlib level of PNG's deflate (OpenImageIO's default, stated so it cannot drift).
 PNG_COMPRESSION_LEVEL = 6
+#: zlib's fastest level, for the pictures a run writes and nobody commits (evidence, report).
+QUICK_COMPRESSION_LEVEL = 1
 #: OpenEXR's lossless zip at level 4 (OpenEXR's default, stated likewise).
 EXR_COMPRESSION = "zip:4"
 MAX_SIDE = 8192  # pixels; twice the largest scene size (harness.scene.scene.MAX_SIDE)
@@ -52,13 +54,20 @@ MAX_DECODED_BYTES = 512 * 2**20
 Size = tuple[int, int]  # (width, height)
 
 
-def write_png(path: Path, color: NDArray[np.uint8], metadata: dict[str, str] | None = None) -> None:
-    """Write ``(H, W, 3) uint8`` RGB, with ``metadata`` as ``harness:<key>`` text chunks."""
+def write_png(
+    path: Path,
+    color: NDArray[np.uint8],
+    metadata: dict[str, str] | None = None,
+    *,
+    compression: int = PNG_COMPRESSION_LEVEL,
+) -> None:
+    """Write ``(H, W, 3) uint8`` RGB, with ``metadata`` as ``harness:<key>`` text chunks, at
+    zlib level ``compression`` (pictures nobody commits use :data:`QUICK_COMPRESSION_LEVEL`)."""
     import OpenImageIO as oiio
 
     height, width, channels = color.shape
     spec = oiio.ImageSpec(width, height, channels, oiio.UINT8)
-    spec.attribute("png:compressionLevel", PNG_COMPRESSION_LEVEL)
+    spec.attribute("png:compressionLevel", compression)
     for key, value in (metadata or {}).items():
         spec.attribute(METADATA_PREFIX + key, value)
     _write(path, spec, color)

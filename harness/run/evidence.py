@@ -8,9 +8,9 @@ Every ``--out`` is claimed and emptied by :mod:`harness.files.out_folder`.
 
 The render a frame keeps is written as a golden is (:mod:`harness.files.image_files`),
 so its file hash in ``results.json`` does not depend on how evidence is
-encoded.  Every other picture is written by :mod:`harness.quick_png`: they
-are written on every run (three for each measured check) and never
-committed, so speed is worth more than their exact bytes.  A run writes each
+encoded.  Every other picture is written at zlib's fastest level
+(:func:`harness.results.report.files.write_rgb`): they are written on every
+run and never committed, so speed is worth more than their size.  A run writes each
 image once: the same image kept again (one frame's image in several checks)
 is a hard link to the first file (a copy where links cannot be made).
 
@@ -35,10 +35,10 @@ from pathlib import Path
 from harness.files.image_files import write_exr, write_png
 from harness.files.out_folder import claim_output_folder, reset_output_folder
 from harness.judge.compare import PixelClasses, diff_image
-from harness.quick_png import write_quick_png
 from harness.render import background
 from harness.render.image import RenderedImage
 from harness.results.model import Evidence, ImageHashes
+from harness.results.report.files import write_rgb
 from harness.scene.tolerance import Tolerance
 from harness.store.golden import DEPTH_SUFFIX
 
@@ -136,7 +136,7 @@ class EvidenceFolder:
         earlier = self._written.get(image)
         if earlier is None:
             self._written[image] = path
-            self._write(partial(write_quick_png, path, image.color))
+            self._write(partial(write_rgb, path, image.color))
         else:  # the byte thread runs jobs in order: the earlier file is written by then
             self._write(partial(_link_or_write, earlier, path, image))
 
@@ -151,7 +151,7 @@ def _write_diff(
     tolerance: Tolerance,
     classes: PixelClasses | None,
 ) -> None:
-    write_quick_png(path, diff_image(actual, expected, tolerance, classes))
+    write_rgb(path, diff_image(actual, expected, tolerance, classes))
 
 
 def _link_or_write(earlier: Path, path: Path, image: RenderedImage) -> None:
@@ -159,7 +159,7 @@ def _link_or_write(earlier: Path, path: Path, image: RenderedImage) -> None:
     try:
         os.link(earlier, path)
     except OSError:  # no hard links here (or the first file is gone): write it again
-        write_quick_png(path, image.color)
+        write_rgb(path, image.color)
 
 
 def actual_files(root: Path, scene: str, name: str) -> tuple[Path, Path]:

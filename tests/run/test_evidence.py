@@ -151,7 +151,7 @@ def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
     write raised."""
     import threading
 
-    from harness.quick_png import write_quick_png
+    from harness.results.report.files import write_rgb
 
     writers: list[str] = []
 
@@ -159,9 +159,9 @@ def test_pictures_are_written_beside_the_caller_and_complete_after_finish(
         writers.append(threading.current_thread().name)
         if path.name == "broken.actual.png":
             raise OSError(28, "No space left on device")
-        write_quick_png(path, pixels)
+        write_rgb(path, pixels)
 
-    monkeypatch.setattr("harness.run.evidence.write_quick_png", recording)
+    monkeypatch.setattr("harness.run.evidence.write_rgb", recording)
     folder = EvidenceFolder(tmp_path / "out", golden_root=tmp_path / "golden")
     folder.reset()
     found = folder.pair("spin", "a__vs__b", image(150), image(100), Tolerance())

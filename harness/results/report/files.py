@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import base64
 import struct
+import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from harness.quick_png import PNG_SIGNATURE, png_bytes, write_quick_png
+from harness.files.image_files import QUICK_COMPRESSION_LEVEL, write_png
 
 if TYPE_CHECKING:
     import OpenImageIO as oiio
@@ -54,9 +55,21 @@ def png_size(path: Path) -> tuple[int, int] | None:
     return (width, height) if width and height else None
 
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
 def write_rgb(path: Path, pixels: NDArray[np.uint8]) -> None:
-    """Write ``(H, W, 3) uint8`` as PNG (:func:`harness.quick_png.png_bytes`), making the folder."""
-    write_quick_png(path, pixels)
+    """Write ``(H, W, 3) uint8`` as a quickly compressed PNG, making the folder."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_png(path, pixels, compression=QUICK_COMPRESSION_LEVEL)
+
+
+def png_bytes(pixels: NDArray[np.uint8]) -> bytes:
+    """``(H, W, 3) uint8`` as the bytes of a PNG file."""
+    with tempfile.TemporaryDirectory(prefix="harness-png-") as folder:
+        path = Path(folder) / "picture.png"
+        write_rgb(path, pixels)
+        return path.read_bytes()
 
 
 def data_uri(path: Path) -> str:

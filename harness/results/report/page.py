@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -69,24 +69,20 @@ def render_page(report: Report, *, self_contained: bool) -> str:
 
 @functools.cache
 def _environment() -> jinja2.Environment:
-    """One environment a process, its templates precompiled
-    (:mod:`harness.results.report.precompiled`):
-    compiling them is most of a small report's cost."""
-    from harness.results.report.precompiled import PrecompiledLoader, read_compiled
-
-    return source_environment(lambda sources: PrecompiledLoader(sources, read_compiled()))
-
-
-def source_environment(
-    wrap: Callable[[jinja2.BaseLoader], jinja2.BaseLoader] = lambda sources: sources,
-) -> jinja2.Environment:
-    """The report's environment, its templates read from :data:`TEMPLATES` through ``wrap``."""
+    """One environment a process, its compiled templates kept between processes by jinja2's
+    own bytecode cache (in a folder of this user's, under the temporary directory); where
+    that folder cannot be had, templates are compiled in each process."""
+    try:
+        cache: jinja2.BytecodeCache | None = jinja2.FileSystemBytecodeCache()
+    except (OSError, RuntimeError):  # no safe folder of this user's to keep it in
+        cache = None
     return jinja2.Environment(
-        loader=wrap(jinja2.PackageLoader("harness.results.report", TEMPLATES)),
+        loader=jinja2.PackageLoader("harness.results.report", TEMPLATES),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
+        bytecode_cache=cache,
     )
 
 
