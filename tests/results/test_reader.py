@@ -151,6 +151,20 @@ def _set(value: object, *path: str | int) -> Callable[[Any], None]:
             _set({"a": 1}, "scenes", 1, "exempt"),
             "scenes[1].exempt.a: expected a string, found a number",
         ),
+        (
+            _set({"a-0": 1}, "scenes", 1, "exempt"),
+            "scenes[1].exempt.a-0: expected a string, found a number",
+        ),
+        (
+            _set("x", "scenes", 1, "frames", 1, "metrics"),
+            "scenes[1].frames[1].metrics: expected an object, found the string 'x'",
+        ),
+        (_set(7, "work"), "work: expected an object, found a number"),
+        (_set(1.0, "exit_code"), "exit_code: expected a whole number, found a number"),
+        (
+            _set(None, "scenes", 1, "frames", 1, "evidence"),
+            "scenes[1].frames[1].evidence: expected an object, found null",
+        ),
     ],
 )
 def test_a_document_out_of_shape_is_refused_naming_the_place(

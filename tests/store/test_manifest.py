@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -34,8 +35,14 @@ def test_a_good_manifest_passes_and_unknown_keys_are_ignored() -> None:
         ({**GOOD, "schema": 2}, "schema: expected the number 1, found a number"),
         ({**GOOD, "scene": "other"}, "scene: is 'other', the folder is 'spin'"),
         ({**GOOD, "provenance": []}, "provenance: expected an object of strings, found an array"),
-        ({**GOOD, "tolerance": {"x": True}}, "tolerance: expected an object of numbers"),
-        ({**GOOD, "frames": {"../up": ENTRY}}, "frames: frame name '../up' is not allowed"),
+        ({**GOOD, "tolerance": []}, "tolerance: expected an object of numbers, found an array"),
+        ({**GOOD, "tolerance": {"x": True}}, "tolerance.x: expected a number, found true"),
+        ({**GOOD, "frames": {"../up": ENTRY}},
+         "frames: expected a frame name (1-64 characters of a-z, 0-9, '_' and '-', starting "
+         "with a letter or digit), found the string '../up'"),
+        ({**GOOD, "frames": {"a\n": ENTRY}}, "frames: expected a frame name"),
+        ({**GOOD, "frames": {"a": {**ENTRY, "png_sha256": SHA + "\n"}}},
+         "frames.a.png_sha256: expected a SHA-256 in hex, found a string"),
         ({**GOOD, "frames": {"a": 5}}, "frames.a: expected an object, found a number"),
         ({**GOOD, "frames": {"a": {**ENTRY, "png_sha256": 5}}},
          "frames.a.png_sha256: expected a SHA-256 in hex, found a number"),
@@ -43,7 +50,7 @@ def test_a_good_manifest_passes_and_unknown_keys_are_ignored() -> None:
     ],
 )  # fmt: skip
 def test_each_violation_names_the_key(document: object, message: str) -> None:
-    with pytest.raises(ManifestInvalid, match=message.replace(".", r"\.").replace("(", r"\(")):
+    with pytest.raises(ManifestInvalid, match=re.escape(message)):
         validate_manifest(document, "spin")
 
 
