@@ -1,7 +1,11 @@
 # Render regression check, split over two machines and merged into one report.
-# Each shard runs the README's two install commands ("Use it in your project"),
-# checks its half of the work units, and uploads its harness-out/; the merge job
-# downloads them all, runs `harness merge`, and uploads the merged report.
+# Every job runs in the Debian 12 container the committed goldens were made on
+# (Mesa 22.3.6 llvmpipe, Python 3.11), pinned by digest, and sets up as the
+# README's `make check` does: scripts/bootstrap.sh, which installs libosmesa6 with
+# apt and the exact pins of requirements/ into .venv.  Each shard checks its half
+# of the work units and uploads its harness-out/; the merge job downloads them all,
+# runs `harness merge`, and uploads the merged report.  tests/test_workflow.py holds
+# this file to the container and to the Makefile's set-up.
 name: render-regression
 
 on:
@@ -14,23 +18,24 @@ permissions:
 jobs:
   check:
     runs-on: ubuntu-latest
+    # debian:bookworm-20251020 (Debian 12.12)
+    container:
+      image: debian:12.12@sha256:26f2a7cab45014541c65f9d140ccfa6aaefbb49686c6759bea9c6f7f5bb3d72f
     strategy:
       fail-fast: false
       matrix:
         shard: [1, 2]
     steps:
-      - uses: actions/checkout@v4
-      - uses: actions/setup-python@v5
-        with:
-          python-version: "3.11"
-      - name: Install OSMesa
-        run: sudo apt-get update -qq && sudo apt-get install -y -qq libosmesa6
-      - name: Install the harness (the README's two commands)
+      - name: Install what the set-up needs
         run: |
-          python -m pip install .
-          python -m pip install PyOpenGL==3.1.10
+          apt-get update -qq
+          DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+            python3 python3-venv git ca-certificates
+      - uses: actions/checkout@v4
+      - name: Set up as make check does (libosmesa6, .venv with the pins)
+        run: bash scripts/bootstrap.sh runtime
       - name: Check shard ${{ matrix.shard }} of 2
-        run: harness check -j 0 --shard ${{ matrix.shard }}/2 --out harness-out --junit harness-out/junit.xml
+        run: .venv/bin/harness check -j 0 --shard ${{ matrix.shard }}/2 --out harness-out --junit harness-out/junit.xml
       - name: Upload this shard's evidence
         if: always()
         uses: actions/upload-artifact@v4
@@ -44,21 +49,23 @@ jobs:
     needs: check
     if: always()
     runs-on: ubuntu-latest
+    container:
+      image: debian:12.12@sha256:26f2a7cab45014541c65f9d140ccfa6aaefbb49686c6759bea9c6f7f5bb3d72f
     steps:
-      - uses: actions/checkout@v4
-      - uses: actions/setup-python@v5
-        with:
-          python-version: "3.11"
-      - name: Install the harness
+      - name: Install what the set-up needs
         run: |
-          python -m pip install .
-          python -m pip install PyOpenGL==3.1.10
+          apt-get update -qq
+          DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+            python3 python3-venv git ca-certificates
+      - uses: actions/checkout@v4
+      - name: Set up as make check does (libosmesa6, .venv with the pins)
+        run: bash scripts/bootstrap.sh runtime
       - uses: actions/download-artifact@v4
         with:
           pattern: harness-out-*
           path: shards
       - name: Merge the shards
-        run: harness merge shards/harness-out-1 shards/harness-out-2 --out harness-out
+        run: .venv/bin/harness merge shards/harness-out-1 shards/harness-out-2 --out harness-out
       - name: Upload the merged report
         if: always()
         uses: actions/upload-artifact@v4

@@ -1,45 +1,43 @@
-"""Swapping a whole scene folder in one atomic step, and finishing what a killed swap began.
+"""Putting a scene's new folder in place of the old in one step, and finishing what a killed
+update began.
 
 The design.  A scene's goldens are the folder ``golden/<scene>/``: its frame
 files and its ``manifest.json``.  An update never edits that folder.  It
 builds the complete new folder beside it, under a name unique to the update
 (``golden/.harness-staged-<scene>-<pid>-<random>``): frames whose files stay
-the same are hard links to the current files (so they are not rewritten),
-the rest are written anew, then every file and the folder are ``fsync``'ed.
-The commit is then one ``renameat2(RENAME_EXCHANGE)`` of the two folders
-(:func:`swap_in`), after which the old folder, now under the staged name, is
-removed and the golden root is ``fsync``'ed.  A scene seen by anyone at any
-moment is wholly the old folder or wholly the new: there is no instant at
-which a name points at a half-made folder, and a kill at any step leaves at
-most a staged or trash folder that the next update deletes (:func:`recover`).
+the same are hard links to the current files, the rest are written anew, and
+every file and the folder are ``fsync``'ed.  The commit (:func:`swap_in`) is
+then two renames in the golden root, the old folder to
+``.harness-old-<scene>-<pid>-<random>`` and the staged folder to ``<scene>``,
+after which the old folder is removed.
 
-Where the kernel or the file system cannot exchange two names, the same
-steps are journaled: ``golden/.harness-journal-<scene>-<token>.json`` is
-written (and flushed) naming the complete staged folder before the old one
-is moved aside; :func:`recover` then rolls forward any swap whose journal
-exists (the new folder is complete, so it is put in place), and deletes the
-leftovers of every other one.  Only then may the scene be briefly absent,
-and a reader that finds it absent while a journal names it waits for it.
+The old folder's name is the journal: it appears only once the staged folder
+is complete.  So :func:`recover`, which every writer runs first, puts the
+staged folder in place wherever the scene is missing and the old folder of
+the same update remains (a kill fell between the two renames), and removes
+every other ``.harness-staged-`` or ``.harness-old-`` name.  After any kill
+and the next writer's recovery, a scene is wholly old or wholly new; until
+then a kill between the renames leaves it missing (never torn), and an
+exception there (Ctrl-C) puts the new folder in at once.  Two plain renames,
+not Linux's ``RENAME_EXCHANGE``: one path, on every POSIX file system.
 
 Readers (``check``) hold a shared ``flock`` on the scene folder they judge
-(:func:`reading`); :func:`swap_in` takes the exclusive lock on the old folder
-before the exchange and keeps it until the old folder is gone, so a check
-that began on the old folder finishes on it, and one that opened it just
-before the swap notices the name moved and opens the new one.
+(:func:`reading`), and open it holding a shared ``flock`` on the golden root.
+:func:`swap_in` holds the exclusive lock on the old folder until it is
+removed, and the exclusive lock on the root across the two renames.  So a
+check never finds the scene missing between them, one that began on the old
+folder finishes on it, and one that opened it just before the swap notices
+the name moved and opens the new one.
 
 Writers are one at a time (:mod:`harness.store.lock`), so :func:`recover` may
-treat every staged, trash or journal name it finds as a dead update's.
-``on_step`` is called between the steps of a commit with the step's name;
-it does nothing, except in the fault-injection tests, which kill or raise
-there.
+treat every staged or old name it finds as a dead update's.  ``on_step`` is
+called between the steps of a commit with the step's name; it does nothing,
+except in the fault-injection tests, which kill or raise there.
 """
 
 from __future__ import annotations
 
-import ctypes
-import errno
 import fcntl
-import json
 import os
 import secrets
 import shutil
@@ -52,17 +50,14 @@ from harness.errors import GoldenError, SceneError
 from harness.files.atomic import STAGED_PREFIX, fsync_folder
 from harness.scene.names import check_name
 
-PREFIX = ".harness-"
-STAGED, TRASH, JOURNAL = f"{PREFIX}staged-", f"{PREFIX}trash-", f"{PREFIX}journal-"
+STAGED, OLD = ".harness-staged-", ".harness-old-"
 LEGACY_STAGED = STAGED_PREFIX  # files of updates made before scene folders were swapped whole
 READERS_WAIT_S = 60.0
-JOURNAL_WAIT_S = 5.0
 _POLL_S = 0.02
 
-# Step names, in order, for an exchange, a fallback (journaled) swap, a first
-# write and a removal.  ``on_step`` is called with each one just before it.
-EXCHANGE_STEPS = ("exchange", "remove-old")
-JOURNAL_STEPS = ("write-journal", "move-old-aside", "move-new-in", "remove-old", "remove-journal")
+# Step names, in order, for replacing, first writing and removing a scene's folder.
+# ``on_step`` is called with each one just before it.
+EXCHANGE_STEPS = ("move-old-aside", "move-new-in", "remove-old")
 CREATE_STEPS = ("move-new-in",)
 REMOVE_STEPS = ("move-old-aside", "remove-old")
 
@@ -86,44 +81,50 @@ def staging_folder(root: Path, scene: str, token: str) -> Path:
 def swap_in(root: Path, scene: str, staged: Path | None, token: str) -> None:
     """Make the complete folder ``staged`` the scene's folder in one step (``None``: remove
     the scene's folder).  The caller holds the golden lock and has flushed ``staged``'s files."""
-    live = root / scene
+    live, old = root / scene, root / f"{OLD}{scene}-{token}"
     if staged is not None:
         fsync_folder(staged)
     with _exclusive(live):
-        if staged is None:
-            trash = root / f"{TRASH}{scene}-{token}"
-            _step("move-old-aside")
-            os.rename(live, trash)
-            fsync_folder(root)
-            _step("remove-old")
-            remove_tree(trash)
-        elif not os.path.lexists(live):
-            _step("move-new-in")
-            _rename_noreplace(staged, live)
-        elif _exchange(staged, live):
-            fsync_folder(root)
-            _step("remove-old")
-            remove_tree(staged)  # the old folder, now under the staged name
-        else:
-            _journaled_swap(root, scene, staged, live, token)
+        with _flocked(root, fcntl.LOCK_EX):  # no check opens the scene between the renames
+            aside = os.path.lexists(live)
+            if aside:
+                on_step("move-old-aside")
+                os.rename(live, old)
+            if staged is not None:
+                try:
+                    on_step("move-new-in")
+                except BaseException:
+                    if aside:  # the old folder is aside: the new one goes in, even on Ctrl-C
+                        os.rename(staged, live)
+                    raise
+                os.rename(staged, live)
+        fsync_folder(root)
+        if os.path.lexists(old):
+            on_step("remove-old")
+            remove_tree(old)
     fsync_folder(root)
 
 
 def recover(root: Path) -> list[str]:
-    """Finish or undo what killed updates left in ``root``; say what was done.
+    """Finish what killed updates left in ``root``; say what was done.
 
-    Under the golden lock: a journaled swap is rolled forward, every other
-    staged, trash or journal name is removed, and so are the ``.staged-*``
-    files older versions left inside scene folders.
+    Under the golden lock: a scene killed between its two renames gets its
+    new folder, and every other staged or old name is removed, as are the
+    ``.staged-*`` files older versions left inside scene folders.
     """
     done: list[str] = []
     if not root.is_dir():
         return done
-    for journal in sorted(root.glob(f"{JOURNAL}*.json")):
-        done += _roll_forward(root, journal)
-    leftovers = [p for p in root.iterdir() if p.name.startswith((STAGED, TRASH, JOURNAL))]
-    for scene_folder in _scene_folders(root):
-        leftovers += [p for p in scene_folder.iterdir() if p.name.startswith(LEGACY_STAGED)]
+    for old in sorted(root.glob(f"{OLD}*")):
+        token_part = old.name.removeprefix(OLD)
+        scene, staged = token_part.rsplit("-", 2)[0], root / f"{STAGED}{token_part}"
+        if _valid_scene(scene) and staged.is_dir() and not os.path.lexists(root / scene):
+            os.rename(staged, root / scene)
+            done.append(f"finished the interrupted update of {scene}: its new goldens are in place")
+    leftovers = [p for p in root.iterdir() if p.name.startswith((STAGED, OLD))]
+    for folder in root.iterdir():
+        if folder.is_dir() and not folder.is_symlink() and _valid_scene(folder.name):
+            leftovers += folder.glob(f"{LEGACY_STAGED}*")
     for leftover in leftovers:
         remove_tree(leftover)
     if leftovers:
@@ -135,14 +136,10 @@ def recover(root: Path) -> list[str]:
 @contextmanager
 def reading(folder: Path) -> Iterator[None]:
     """Hold the scene folder as it is now: no update swaps it out while the block runs."""
-    deadline = time.monotonic() + JOURNAL_WAIT_S
     while True:
-        try:
-            descriptor = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
-        except OSError:
-            if _journaled(folder) and time.monotonic() < deadline:
-                time.sleep(_POLL_S)  # a fallback swap is putting the new folder in place
-                continue
+        with _flocked(folder.parent, fcntl.LOCK_SH):  # never between a swap's two renames
+            descriptor = _open_folder(folder)
+        if descriptor is None:
             yield  # no folder: nothing to hold
             return
         try:
@@ -162,54 +159,6 @@ def remove_tree(path: Path) -> None:
         shutil.rmtree(path)  # on Linux rmtree never follows symbolic links inside
 
 
-def _journaled_swap(root: Path, scene: str, staged: Path, live: Path, token: str) -> None:
-    trash = root / f"{TRASH}{scene}-{token}"
-    journal = root / f"{JOURNAL}{scene}-{token}.json"
-    _step("write-journal")
-    document = {"scene": scene, "staged": staged.name, "trash": trash.name}
-    with open(journal, "x", encoding="utf-8") as stream:  # a torn one is a leftover: nothing
-        stream.write(json.dumps(document) + "\n")  # has moved before it is complete
-        stream.flush()
-        os.fsync(stream.fileno())
-    fsync_folder(root)
-    _step("move-old-aside")
-    os.rename(live, trash)
-    _step("move-new-in")
-    os.rename(staged, live)
-    fsync_folder(root)
-    _step("remove-old")
-    remove_tree(trash)
-    _step("remove-journal")
-    journal.unlink()
-
-
-def _roll_forward(root: Path, journal: Path) -> list[str]:
-    try:
-        document = json.loads(journal.read_text(encoding="utf-8"))
-        scene = check_name("scene", document["scene"])
-        staged, trash = root / document["staged"], root / document["trash"]
-    except Exception:  # anything else is not a journal this harness wrote
-        return []  # removed with the leftovers
-    live = root / scene
-    if not os.path.lexists(live) and staged.is_dir():
-        os.rename(staged, live)
-        fsync_folder(root)
-        return [f"finished the interrupted update of {scene}: its new goldens are in place"]
-    if not os.path.lexists(live) and trash.is_dir():
-        os.rename(trash, live)
-        fsync_folder(root)
-        return [f"undid the interrupted update of {scene}: its old goldens are back"]
-    return []
-
-
-def _scene_folders(root: Path) -> list[Path]:
-    folders = []
-    for path in sorted(root.iterdir()):
-        if path.is_dir() and not path.is_symlink() and _valid_scene(path.name):
-            folders.append(path)
-    return folders
-
-
 def _valid_scene(name: str) -> bool:
     try:
         check_name("scene", name)
@@ -218,8 +167,11 @@ def _valid_scene(name: str) -> bool:
     return True
 
 
-def _journaled(folder: Path) -> bool:
-    return any(folder.parent.glob(f"{JOURNAL}{folder.name}-*.json"))
+def _open_folder(folder: Path, flags: int = 0) -> int | None:
+    try:
+        return os.open(folder, os.O_RDONLY | os.O_DIRECTORY | flags)
+    except OSError:
+        return None
 
 
 def _same(descriptor: int, folder: Path) -> bool:
@@ -232,11 +184,24 @@ def _same(descriptor: int, folder: Path) -> bool:
 
 
 @contextmanager
+def _flocked(folder: Path, operation: int) -> Iterator[None]:
+    """Hold ``flock(operation)`` on ``folder`` for the block (nothing, if it is not a folder)."""
+    descriptor = _open_folder(folder)
+    if descriptor is None:
+        yield
+        return
+    try:
+        fcntl.flock(descriptor, operation)
+        yield
+    finally:
+        os.close(descriptor)
+
+
+@contextmanager
 def _exclusive(live: Path) -> Iterator[None]:
     """Wait until no check reads ``live``, and keep new ones out until the block ends."""
-    try:
-        descriptor = os.open(live, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW)
-    except OSError:
+    descriptor = _open_folder(live, os.O_NOFOLLOW)
+    if descriptor is None:
         yield  # no folder yet (or not a real one): there is no reader to wait for
         return
     try:
@@ -255,48 +220,3 @@ def _exclusive(live: Path) -> Iterator[None]:
         yield
     finally:
         os.close(descriptor)
-
-
-def _step(name: str) -> None:
-    on_step(name)
-
-
-_AT_FDCWD = -100
-_RENAME_NOREPLACE, _RENAME_EXCHANGE = 1, 2
-_UNSUPPORTED = {errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP, errno.ENOTSUP}
-
-
-def _renameat2(source: Path, target: Path, flags: int) -> bool:
-    """``renameat2(2)``; ``False`` where the C library or the file system lacks it."""
-    function = getattr(_libc(), "renameat2", None)
-    if function is None:
-        return False
-    function.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p]
-    function.argtypes += [ctypes.c_uint]
-    result = function(_AT_FDCWD, os.fsencode(source), _AT_FDCWD, os.fsencode(target), flags)
-    if result == 0:
-        return True
-    code = ctypes.get_errno()
-    if code in _UNSUPPORTED:
-        return False
-    raise OSError(code, os.strerror(code), str(source), None, str(target))
-
-
-def _exchange(staged: Path, live: Path) -> bool:
-    _step("exchange")
-    return _renameat2(staged, live, _RENAME_EXCHANGE)
-
-
-def _rename_noreplace(source: Path, target: Path) -> None:
-    if not _renameat2(source, target, _RENAME_NOREPLACE):
-        os.rename(source, target)  # the golden lock keeps anyone else from making ``target``
-
-
-_LIBC: ctypes.CDLL | None = None
-
-
-def _libc() -> ctypes.CDLL:
-    global _LIBC
-    if _LIBC is None:
-        _LIBC = ctypes.CDLL(None, use_errno=True)
-    return _LIBC

@@ -13,6 +13,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
@@ -74,44 +75,30 @@ def leftovers(root: Path) -> list[str]:
     return sorted(p.name for p in root.iterdir() if p.name != "scene")
 
 
-def assert_recovered(store: GoldenStore, mode: str, *, before: str) -> None:
+def assert_recovered(store: GoldenStore, *, before: str) -> None:
     """After :func:`journal.recover` the scene is whole and nothing is left over.
 
     ``before`` is what a check saw first: the same version, except that a
-    journaled swap may leave the scene absent between its two renames
-    (readers wait for it), which recovery rolls forward or back.
+    kill between a swap's two renames leaves the scene absent (a check sees
+    it missing, never torn), which recovery rolls forward.
     """
     journal.recover(store.root)
     after = scene_state(store)
     assert after in {"old", "new"}
-    assert after == before or (before == "absent" and mode == "journaled")
+    assert after == before or (before == "absent" and after == "new")
     assert leftovers(store.root) == []
-
-
-def no_exchange(staged: Path, live: Path) -> bool:
-    journal.on_step("exchange")
-    return False  # as on a file system without RENAME_EXCHANGE
 
 
 class Fault(Exception):
     pass
 
 
-# Every step of every way a commit goes: exchange, journaled fallback, first write, removal.
-PLANS = [
-    *[("exchange", step) for step in journal.EXCHANGE_STEPS],
-    *[("journaled", step) for step in journal.JOURNAL_STEPS],
-]
-
-
-@pytest.mark.parametrize(("mode", "step"), PLANS)
+@pytest.mark.parametrize("step", journal.EXCHANGE_STEPS)
 def test_a_fault_at_any_step_of_a_commit_leaves_the_scene_wholly_old_or_new(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, mode: str, step: str
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, step: str
 ) -> None:
     store = GoldenStore(tmp_path)
     write(store, OLD)
-    if mode == "journaled":
-        monkeypatch.setattr(journal, "_exchange", no_exchange)
 
     def fail(name: str) -> None:
         if name == step:
@@ -121,7 +108,7 @@ def test_a_fault_at_any_step_of_a_commit_leaves_the_scene_wholly_old_or_new(
     with pytest.raises(Fault):
         write(store, NEW)
     monkeypatch.setattr(journal, "on_step", journal._no_fault)
-    assert_recovered(store, mode, before=scene_state(store))
+    assert_recovered(store, before=scene_state(store))
     write(store, NEW)
     assert scene_state(store) == "new"
 
@@ -163,22 +150,20 @@ import os, sys
 from pathlib import Path
 from harness.store import journal
 from harness.store.golden import GoldenStore
-from tests.store.test_journal import NEW, no_exchange, write
+from tests.store.test_journal import NEW, write
 
-root, mode, step = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
-if mode == "journaled":
-    journal._exchange = no_exchange
+root, step = Path(sys.argv[1]), sys.argv[2]
 journal.on_step = lambda name: os._exit(9) if name == step else None
 write(GoldenStore(root), NEW)
 """
 
 
-@pytest.mark.parametrize(("mode", "step"), PLANS)
-def test_kill_9_at_any_step_of_a_commit_loses_nothing(tmp_path: Path, mode: str, step: str) -> None:
+@pytest.mark.parametrize("step", journal.EXCHANGE_STEPS)
+def test_kill_9_at_any_step_of_a_commit_loses_nothing(tmp_path: Path, step: str) -> None:
     store = GoldenStore(tmp_path)
     write(store, OLD)
     killed = subprocess.run(
-        [sys.executable, "-c", KILLED_UPDATE, str(tmp_path), mode, step],
+        [sys.executable, "-c", KILLED_UPDATE, str(tmp_path), step],
         env={**os.environ, "PYTHONPATH": str(ROOT)},
         cwd=ROOT,
         capture_output=True,
@@ -186,7 +171,7 @@ def test_kill_9_at_any_step_of_a_commit_loses_nothing(tmp_path: Path, mode: str,
         timeout=120,
     )
     assert killed.returncode == 9, killed.stderr
-    assert_recovered(store, mode, before=scene_state(store))
+    assert_recovered(store, before=scene_state(store))
 
 
 def test_leftovers_of_a_killed_first_update_go_even_when_the_script_is_gone(
@@ -249,6 +234,46 @@ def test_a_reader_holds_the_old_folder_until_it_is_done(tmp_path: Path) -> None:
         assert reader.stdout.readline().strip() == "True"  # it saw one version throughout
         assert reader.wait(timeout=60) == 0
     assert scene_state(store) == "new"
+
+
+WAITING_READER = """
+import sys
+from pathlib import Path
+from harness.store.golden import GoldenStore
+from tests.store.test_journal import scene_state
+
+store = GoldenStore(Path(sys.argv[1]))
+print("ready", flush=True)
+sys.stdin.readline()
+with store.reading("scene"):
+    print(scene_state(store), flush=True)
+"""
+
+
+def test_a_check_never_finds_the_scene_missing_between_the_two_renames(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    store = GoldenStore(tmp_path)
+    write(store, OLD)
+    reader = subprocess.Popen([sys.executable, "-c", WAITING_READER, str(tmp_path)],
+                              env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=ROOT,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)  # fmt: skip
+    with reader:
+        assert reader.stdin is not None
+        assert reader.stdout is not None
+        assert reader.stdout.readline().strip() == "ready"
+
+        def open_between(name: str) -> None:
+            if name == "move-new-in":  # the old folder is aside, the new one not yet in
+                assert reader.stdin is not None
+                reader.stdin.write("go\n")
+                reader.stdin.flush()
+                time.sleep(0.5)  # the reader opens the scene now, or waits for the rename
+
+        monkeypatch.setattr(journal, "on_step", open_between)
+        write(store, NEW)
+        assert reader.stdout.readline().strip() == "new"
+        assert reader.wait(timeout=60) == 0
 
 
 CONCURRENT_WRITER = """
@@ -327,13 +352,23 @@ def test_a_second_writer_waits_then_refuses_naming_the_holder(tmp_path: Path) ->
     assert leftovers(tmp_path) == []
 
 
-def test_a_stale_lock_of_a_dead_process_is_broken(tmp_path: Path) -> None:
-    import socket
+KILLED_HOLDER = """
+import os, sys
+from pathlib import Path
+from harness.store.lock import golden_lock
+with golden_lock(Path(sys.argv[1]), command="harness update killed"):
+    os.kill(os.getpid(), 9)
+"""
 
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
-                          capture_output=True, text=True, check=True)  # fmt: skip
-    holder = {"pid": int(dead.stdout), "host": socket.gethostname(), "command": "killed"}
-    (tmp_path / ".harness-lock").write_text(json.dumps(holder))
+
+def test_the_lock_of_a_killed_holder_is_free_at_once(tmp_path: Path) -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    argv = [sys.executable, "-c", KILLED_HOLDER, str(tmp_path)]
+    killed = subprocess.run(argv, env=env, cwd=ROOT, timeout=60)
+    assert killed.returncode == -9
+    assert (
+        json.loads((tmp_path / ".harness-lock").read_text())["command"] == "harness update killed"
+    )
     with golden_lock(tmp_path, command="harness update", wait_s=0):
         assert json.loads((tmp_path / ".harness-lock").read_text())["pid"] == os.getpid()
     assert not (tmp_path / ".harness-lock").exists()
