@@ -45,7 +45,8 @@ from harness.cli import main
 step, scene = sys.argv[1], sys.argv[2]
 def kill(name):
     if name == step and os.path.exists(os.path.join("golden", ".harness-lock")):
-        staged = [p for p in os.listdir("golden") if p.startswith(f".harness-staged-{scene}-")]
+        ours = (f".harness-staged-{scene}-", f".harness-old-{scene}-")
+        staged = [p for p in os.listdir("golden") if p.startswith(ours)]
         if staged:
             os.kill(os.getpid(), 9)
 journal.on_step = kill
