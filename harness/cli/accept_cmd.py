@@ -12,12 +12,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.cli._common import invocation
+from harness.cli._common import add_scenes_argument, invocation
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.run.invocation import DEFAULT_GOLDEN
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenes_argument(parser)
     parser.add_argument(
         "selected",
         nargs="*",
@@ -30,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=Path,
         required=True,
         metavar="DIR",
-        help="the --out folder of a check run (a downloaded CI artifact)",
+        help="the --out folder of a check run, or a zip of it (a downloaded CI artifact)",
     )
     parser.add_argument(
         "--golden",
@@ -47,19 +48,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.run import accept
+
+    with accept.opened(args.source) as folder:
+        return _accept(args, folder)
+
+
+def _accept(args: argparse.Namespace, folder: Path) -> int:
+    from harness.render.renderer import shared_renderer
     from harness.results.model import summary_lines
     from harness.run import accept
+    from harness.scene.loader import load_suite
     from harness.scene.selection import Selection
     from harness.store.golden import GoldenStore
 
     selection = Selection.parse(args.selected)
-    document = accept.read_results(args.source)
+    document = accept.read_results(folder, args.source)
     store = GoldenStore(args.golden)
-    force_hint = invocation(args).golden_only(
-        "accept", "--from", str(args.source), *args.selected, "--force"
+    force_hint = invocation(args).command(
+        "accept", "--from", str(args.source), *args.selected, "--force", backend=False
     )
+    backend = str(document["provenance"].get("backend", ""))
     planned = accept.plan(
-        args.source, document, selection, store, force=args.force, force_hint=force_hint
+        folder,
+        document,
+        selection,
+        store,
+        suite=load_suite(args.scenes),
+        renderer=lambda: shared_renderer(backend),
+        force=args.force,
+        force_hint=force_hint,
     )
     for note in planned.notes:
         print(f"NOTE    {note}")

@@ -47,6 +47,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="check only part K of N of the work (merge the parts with harness merge)",
     )
     parser.add_argument("--junit", type=Path, metavar="PATH", help="also write JUnit XML")
+    parser.add_argument(
+        "--allow-orphans",
+        action="store_true",
+        help="note goldens that no frame claims without failing the run (default: they fail it)",
+    )
     add_output_arguments(parser)
 
 
@@ -66,7 +71,6 @@ def run(args: argparse.Namespace) -> int:
 
         select_backend(args.backend)
         process = render_process(args.backend)
-    from harness.judge.compare import import_metrics
     from harness.results.github import publish
     from harness.results.junit import write_junit
     from harness.results.model import summary_lines, write_results
@@ -74,8 +78,6 @@ def run(args: argparse.Namespace) -> int:
     from harness.run.dispatch import RunOptions, run_suite
     from harness.run.evidence import EvidenceFolder
 
-    if process is not None:
-        process.meanwhile(import_metrics)
     suite = load_selected(args.scenes, args.scenes_selected, args.backend, args.timeout)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()
@@ -89,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         shard=args.shard,
         hints=replace(invocation(args), out=args.out),
         verify=args.verify,
+        allow_orphans=args.allow_orphans,
         render_apart=process is not None,
     )
     with progress_for(suite, args.scenes_selected, args.quiet) as progress:
@@ -102,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
     if args.junit is not None:
         write_junit(result, args.junit)
     print_report(result, verbose=args.verbose, quiet=args.quiet)
+    for orphan in result.orphans:
+        print(f"NOTE    {orphan.note()}")
     for line in summary_lines(result):
         print(line)
     print(f"results: {results_path}")

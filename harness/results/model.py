@@ -26,6 +26,7 @@ from harness.judge.compare import Metrics
 from harness.judge.cross_backend import CrossRasterizerRule
 from harness.judge.explain import Explanation
 from harness.render.provenance import Provenance
+from harness.store.orphans import Orphan
 from harness.results.labels import check_label, frame_label
 from harness.scene.scene import Expect, ImageRef
 from harness.scene.script_lines import declaration_line
@@ -289,10 +290,13 @@ class RunResult:
     scenes: tuple[SceneResult, ...]
     provenance: Provenance | None
     work: WorkRecord | None = None  # what this run was given to do (shards, merge)
+    orphans: tuple[Orphan, ...] = ()  # goldens no frame claims, within what the run covered
+    orphans_allowed: bool = False  # --allow-orphans: they are noted, and fail nothing
 
     @property
     def exit_code(self) -> int:
-        return EXIT_FAILED if any(s.failed for s in self.scenes) else EXIT_OK
+        failed = any(s.failed for s in self.scenes) or (self.orphans and not self.orphans_allowed)
+        return EXIT_FAILED if failed else EXIT_OK
 
     def counts(self) -> dict[str, dict[str, int]]:
         return tally(
@@ -336,19 +340,20 @@ def summary_lines(run: RunResult) -> list[str]:
             f"{run.command}: {total.summary()}; "
             f"{sum(s.failed for s in run.scenes)} scenes not written",
         ]
-    return [check_summary(run.command, run.counts())]
+    return [check_summary(run.command, run.counts(), orphans=len(run.orphans))]
 
 
-def check_summary(command: str, counts: dict[str, dict[str, int]]) -> str:
-    """The closing line of a ``check`` from its counts (:func:`tally`)."""
+def check_summary(command: str, counts: dict[str, dict[str, int]], *, orphans: int = 0) -> str:
+    """The closing line of a ``check`` from its counts (:func:`tally`), and its orphans."""
     frames, checks = counts["frames"], counts["checks"]
     flaky = f"{frames['flaky']} flaky, " if frames["flaky"] else ""
+    orphaned = f"; {orphans} orphaned golden{'s' if orphans != 1 else ''}" if orphans else ""
     return (
         f"{command}: {sum(frames.values())} frames: {frames['pass']} passed, "
         f"{frames['fail']} failed, {flaky}{frames['missing']} missing, {frames['error']} errors; "
         f"{sum(checks.values())} checks: {checks['pass']} passed, {checks['fail']} failed, "
         f"{checks['error']} errors, {checks['measured']} measured; "
-        f"{counts['scenes']['error']} scene errors"
+        f"{counts['scenes']['error']} scene errors{orphaned}"
     )
 
 
@@ -378,6 +383,7 @@ def run_to_json(run: RunResult) -> dict[str, Any]:
         "provenance": None if run.provenance is None else run.provenance.to_dict(),
         "scenes": [s.to_dict() for s in run.scenes],
         "work": None if run.work is None else run.work.to_dict(),
+        "orphans": [orphan.to_dict() for orphan in run.orphans],
     }
 
 

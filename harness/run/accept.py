@@ -7,8 +7,15 @@ without rendering again elsewhere.  The rules, in the order they are applied:
   and, for each, the SHA-256 of its kept render: of the pixels and of the
   ``.actual.png``/``.actual.depth.exr`` files under ``<DIR>/<scene>/``.  Every
   file is verified against both before anything is written.
+* ``--from`` may name the folder or a zip of its contents (a CI artifact),
+  unpacked only if every member is safe (:mod:`harness.files.zip_folder`).
 * A frame is refused when a check involving it failed or errored in that run
   (the rule of ``update SCENE/FRAME``).
+* A frame is audited as ``update`` audits it (:mod:`harness.judge.audit`), its
+  scene's script loaded for the pose and the exemptions, the perturbations
+  rendered; it is refused as ``update`` refuses it, and its manifest entry
+  carries its audit record.  A frame whose inputs are not the script's now is
+  refused: the script changed since that run.
 * A scene is refused when the run's provenance differs from the one in its
   golden manifest, unless ``force`` is given.
 * All or nothing: when anything selected is refused, nothing is written.
@@ -20,19 +27,25 @@ without rendering again elsewhere.  The rules, in the order they are applied:
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from dataclasses import dataclass
+import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError, UsageError
 from harness.files.image_files import read_exr, read_png
+from harness.files.zip_folder import is_zip, unpacked
+from harness.judge.audit import audit_frame
 from harness.render.image import RenderedImage
 from harness.render.provenance import Provenance
+from harness.render.renderer import Renderer
 from harness.results.model import FrameResult, RunResult, SceneResult, Status
 from harness.results.reader import read_results_document
 from harness.run.evidence import actual_files, file_sha256
 from harness.run.runner import against_old_golden
+from harness.scene.loader import Suite
 from harness.scene.names import check_name
 from harness.scene.selection import Selection
 from harness.scene.tolerance import Tolerance
@@ -60,6 +73,7 @@ class Candidate:
     hashes: dict[str, str]
     color: Path
     depth: Path
+    audit: dict[str, Any] = field(default_factory=dict)
 
     @property
     def label(self) -> str:
@@ -99,11 +113,24 @@ class Plan:
     notes: tuple[str, ...]
 
 
-def read_results(folder: Path) -> dict[str, Any]:
-    """``<folder>/results.json`` of a ``check`` run; anything else is a usage error naming it."""
+@contextmanager
+def opened(source: Path) -> Iterator[Path]:
+    """The out folder ``--from`` names: the folder itself, or a zip of it unpacked."""
+    if is_zip(source):
+        with unpacked(source) as folder:
+            yield folder
+    else:
+        yield source
+
+
+def read_results(folder: Path, source: Path | None = None) -> dict[str, Any]:
+    """``<folder>/results.json`` of a ``check`` run; anything else is a usage error naming it
+    (or ``source``, the zip ``folder`` was unpacked from)."""
     path = folder / RESULTS
     if not path.is_file():
-        raise UsageError(f"--from {folder}: no {RESULTS}; pass the --out folder of a check run")
+        raise UsageError(
+            f"--from {source or folder}: no {RESULTS}; pass the --out folder of a check run"
+        )
     document = read_results_document(path)
     if document["command"] != "check" or document["provenance"] is None:
         raise UsageError(f"{path}: not the results of a check run that rendered")
@@ -116,12 +143,24 @@ def plan(
     selection: Selection,
     store: GoldenStore,
     *,
+    suite: Suite,
+    renderer: Callable[[], Renderer],
     force: bool,
     force_hint: str,
 ) -> Plan:
-    """Everything ``accept`` would do with the run in ``folder``, verified, nothing written."""
+    """Everything ``accept`` would do with the run in ``folder``, verified and audited (with
+    ``renderer()``, made when a frame needs it), nothing written."""
     try:
-        return _plan(folder, document, selection, store, force=force, force_hint=force_hint)
+        return _plan(
+            folder,
+            document,
+            selection,
+            store,
+            suite=suite,
+            renderer=renderer,
+            force=force,
+            force_hint=force_hint,
+        )
     except (KeyError, TypeError, AttributeError) as exc:
         raise UsageError(f"{folder / RESULTS}: malformed record ({exc!r})") from None
 
@@ -132,6 +171,8 @@ def _plan(
     selection: Selection,
     store: GoldenStore,
     *,
+    suite: Suite,
+    renderer: Callable[[], Renderer],
     force: bool,
     force_hint: str,
 ) -> Plan:
@@ -159,7 +200,7 @@ def _plan(
                 continue
             try:
                 candidate = _candidate(folder, name, frame)
-                candidate.image()
+                candidate = _audited(candidate, candidate.image(), suite, renderer)
             except Refused as exc:
                 refusals.append(f"{label}: {exc}")
                 continue
@@ -203,7 +244,7 @@ def _promote(accepted: Plan, store: GoldenStore) -> RunResult:
         try:
             for candidate in candidates:
                 image = candidate.image()
-                change = staging.add(candidate.frame, image, candidate.inputs)
+                change = staging.add(candidate.frame, image, candidate.inputs, candidate.audit)
                 frames.append(
                     FrameResult(
                         scene=scene,
@@ -224,6 +265,37 @@ def _promote(accepted: Plan, store: GoldenStore) -> RunResult:
             SceneResult(scene=scene, script="", frames=tuple(frames), written=True, removed=removed)
         )
     return RunResult(command="accept", scenes=tuple(results), provenance=accepted.provenance)
+
+
+def _audited(
+    candidate: Candidate, image: RenderedImage, suite: Suite, renderer: Callable[[], Renderer]
+) -> Candidate:
+    """``candidate`` with its audit record, audited as ``update`` audits a frame."""
+    loaded = suite.get(candidate.scene)
+    if loaded is None:
+        failure = suite.failure(candidate.scene)
+        why = "no script declares it"
+        if failure is not None:
+            why = f"its script failed to load: {failure.message}"
+        raise Refused(f"cannot audit: {why}")
+    scene = loaded.scene
+    frame = next((f for f in scene.frames if f.name == candidate.frame), None)
+    if frame is None:
+        raise Refused(f"cannot audit: {loaded.script} no longer declares this frame")
+    try:
+        inputs, transforms = json.loads(json.dumps(frame.inputs())), frame.transforms()
+    except Exception as exc:  # the inputs are the script's
+        raise Refused(f"cannot audit: its inputs: {exc!r}") from None
+    if inputs != candidate.inputs:
+        raise Refused(
+            f"cannot audit: {loaded.script} gives other inputs than that run rendered; "
+            "run check again"
+        )
+    primary = frame.representations[0]
+    audit = audit_frame(scene, frame, transforms[primary], image, renderer())
+    if audit.refused:
+        raise Refused(audit.refusal())
+    return replace(candidate, audit=audit.to_manifest())
 
 
 def _check_selection(selection: Selection, scenes: dict[str, Any], path: Path) -> None:

@@ -15,6 +15,7 @@ every frame rendered and every check held.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -34,6 +35,7 @@ from harness.run.workers import UnitOutcome, UnitTask, failed_unit, remember_sce
 from harness.scene.loader import LoadedScene, Suite
 from harness.scene.selection import Selection
 from harness.store.golden import GoldenStore, SceneUpdate
+from harness.store.orphans import Claims, Orphan, find_orphans
 
 OnScene = Callable[[SceneResult], None]
 OnUnit = Callable[[UnitTask, UnitOutcome], None]
@@ -52,6 +54,7 @@ class RunOptions:
     selection: Selection | None = None  # update SCENE/FRAME
     verify: bool = False  # check: decode every golden, even where the fast path would pass
     render_apart: bool = False  # -j 1: render in the render process (harness.render.render_process)
+    allow_orphans: bool = False  # check: goldens no frame claims are noted, and fail nothing
 
 
 def plan(suite: Suite, names: list[str]) -> tuple[PlannedScene, ...]:
@@ -152,11 +155,38 @@ def run_suite(
         units=tuple(u.key for u in units if u.key in chosen),
         failures=tuple(f.name for f in failures),
     )
+    orphans: tuple[Orphan, ...] = ()
+    if options.command == "check":
+        claims = _claims(suite, names, planned, chosen, options.shard)
+        update = functools.partial(options.hints.command, "update", backend=False)
+        orphans = tuple(find_orphans(store, claims, update))
     return RunResult(
         command=options.command,
         scenes=results,
         provenance=provenance[0] if provenance else None,
         work=work,
+        orphans=orphans,
+        orphans_allowed=options.allow_orphans,
+    )
+
+
+def _claims(
+    suite: Suite,
+    names: list[str],
+    planned: tuple[PlannedScene, ...],
+    chosen: set[str],
+    shard: Shard | None,
+) -> Claims:
+    """What this run covers: a scene's frames where it holds the scene's first unit, and
+    the folders nothing claims only for the whole suite, in its first shard."""
+    return Claims(
+        frames={
+            scene.scene: frozenset(scene.frames)
+            for scene in planned
+            if scene.units and scene.units[0].key in chosen
+        },
+        claimed=frozenset(suite.names) | {failure.name for failure in suite.failures},
+        whole_suite=not names and (shard is None or shard.index == 1),
     )
 
 

@@ -54,14 +54,7 @@ class Invocation:
         written for ``accept`` to read (the pytest plugin)."""
         if self.out is None:
             return ""
-        return self.golden_only("accept", "--from", str(self.out), label)
-
-    def golden_only(self, *words: str) -> str:
-        """A command that takes ``--golden`` but neither ``--scenes`` nor ``--backend``."""
-        line = self.command(*words, suite=False, backend=False)
-        if self.golden != DEFAULT_GOLDEN:
-            line += f" --golden {shlex.quote(str(self.golden))}"
-        return line
+        return self.command("accept", "--from", str(self.out), label, backend=False)
 
 
 def program_as_invoked(argv0: str | None = None) -> str:

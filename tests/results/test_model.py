@@ -459,7 +459,7 @@ def test_summary_of_an_update_lists_written_scenes_then_the_total() -> None:
 def test_run_to_json_has_the_schema_header() -> None:
     document = run_to_json(mixed_run("check"))
     assert list(document) == [
-        "schema", "command", "exit_code", "summary", "provenance", "scenes", "work",
+        "schema", "command", "exit_code", "summary", "provenance", "scenes", "work", "orphans",
     ]  # fmt: skip
     assert document["schema"] == SCHEMA_VERSION
     assert document["exit_code"] == EXIT_FAILED

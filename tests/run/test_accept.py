@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
+import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,7 +43,7 @@ def regressed(project: Project, capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def accept(*extra: str, project: Project) -> list[str]:
-    return ["accept", "--from", str(project.out), *extra, "--golden", str(project.golden)]
+    return ["accept", "--from", str(project.out), *extra, *project.args()]
 
 
 def test_check_keeps_the_render_and_records_its_hashes(
@@ -189,7 +192,7 @@ def test_another_renderers_run_needs_force(
     assert project.snapshot() == before
     forced = refusal.split("promote anyway with: ")[1]
     assert forced.startswith("harness accept --from ")
-    assert forced.endswith(f"--force --golden {project.golden}")
+    assert forced.endswith(f"--force {' '.join(project.args())}")
     status, out, _ = run(capsys, *accept("--force", project=project))
     assert status == 0
     assert "NOTE    tiny: promoted from another renderer: gl_renderer" in out
@@ -256,3 +259,87 @@ def test_a_run_that_passed_has_nothing_to_accept(
     assert "NOTE    tiny/a040: pass in that run; nothing to accept" in out
     assert "nothing to accept" in out.splitlines()[-1]
     assert project.snapshot() == before
+
+
+def zipped(folder: Path, path: Path) -> Path:
+    """``folder``'s contents zipped as ``actions/upload-artifact`` zips them: no folder
+    entries, names relative to the folder."""
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        for file in sorted(folder.rglob("*")):
+            if file.is_file():
+                archive.write(file, file.relative_to(folder).as_posix())
+    return path
+
+
+def test_accept_from_a_ci_artifacts_zip_is_accept_from_its_folder(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    regressed(project, capsys)
+    artifact = zipped(project.out, project.root / "harness-out.zip")
+    shutil.rmtree(project.out)  # only the zip is left, as after a download
+    status, out, _ = run(capsys, "accept", "--from", str(artifact), *project.args())
+    assert status == 0, out
+    assert "accept: 1 added, 1 changed, 0 unchanged, 0 removed" in out
+    assert main(["check", *project.args("--out", str(project.root / "again"))]) == 0
+    capsys.readouterr()
+
+
+def test_a_hostile_zip_is_refused_in_one_line_and_nothing_is_written(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    regressed(project, capsys)
+    artifact = zipped(project.out, project.root / "harness-out.zip")
+    with zipfile.ZipFile(artifact, "a") as archive:
+        archive.writestr("../../golden/tiny/a000.png", b"overwritten")
+    before = project.snapshot()
+    status, _, err = run(capsys, "accept", "--from", str(artifact), *project.args())
+    assert status == 2
+    assert err == (
+        f"harness accept: {artifact}: member '../../golden/tiny/a000.png' leaves the folder (..)\n"
+    )
+    assert project.snapshot() == before
+
+
+CLIPPED = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+SCENE = Scene(
+    name="tiny",
+    size=(64, 64),
+    frames=[
+        Pose(name="a000", rotation=AxisAngle(axis=(1, 2, 0.5), angle=0), pivot=(0.2, 0.0, 0.1)),
+        Pose(name="far", rotation=AxisAngle(axis=(0, 0, 1), angle=180), pivot=(0.9, 0.0, 0.0)),
+    ],
+)
+"""
+
+
+def test_accept_audits_what_it_promotes_as_update_does(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """A frame whose only change is a missing golden is no exception: a clipped one is
+    refused with update's words, and an accepted one's manifest entry has its audit."""
+    project.write_scene("tiny", [0])
+    assert main(["update", *project.args()]) == 0
+    project.write_script("tiny", CLIPPED)
+    assert main(["check", *project.args("--out", str(project.out))]) == 1
+    status, out, _ = run(capsys, "update", *project.args())
+    assert status == 1
+    refused_by_update = next(line for line in out.splitlines() if "audit:" in line)
+    before = project.snapshot()
+    status, out, _ = run(capsys, *accept(project=project))
+    assert status == 1
+    refusal = next(line for line in out.splitlines() if line.startswith("REFUSED"))
+    assert refusal.startswith("REFUSED tiny/far: audit: ")
+    assert refusal.partition("audit: ")[2] == refused_by_update.partition("audit: ")[2]
+    assert project.snapshot() == before
+    project.write_scene("tiny", [0, 40])  # a frame that is not clipped, missing its golden
+    assert main(["check", *project.args("--out", str(project.out))]) == 1
+    status, out, _ = run(capsys, *accept(project=project))
+    assert status == 0, out
+    manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
+    audit = manifest["frames"]["a040"]["audit"]
+    assert set(audit) >= {"coverage", "margin_px", "insensitive"}
+    assert audit["coverage"] > 0.02

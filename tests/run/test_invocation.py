@@ -7,6 +7,7 @@ import os
 import shlex
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -32,9 +33,9 @@ def test_only_options_that_differ_from_the_defaults_are_repeated(
         Invocation(backend="osmesa").command("update", "x") == "harness update x --backend osmesa"
     )
     assert (
-        used.golden_only("accept", "--from", "o", "a/b")
-        == "py -m harness accept --from o a/b --golden g"
-    )
+        replace(used, out=Path("o")).accept("a/b")
+        == "py -m harness accept --from o a/b --scenes 'my scenes' --golden g"
+    )  # accept audits what it promotes: it loads the scenes
 
 
 def test_the_program_is_named_as_it_can_be_typed_again(tmp_path: Path) -> None:

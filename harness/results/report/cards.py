@@ -58,6 +58,7 @@ class SourceView:
     exit_code: str
     provenance: tuple[tuple[str, str], ...]
     notes: tuple[tuple[str, str], ...] = ()  # (scene, note)
+    orphans: tuple[tuple[str, str], ...] = ()  # (path, the command that removes it)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -136,6 +137,9 @@ def _source_view(file: ResultsFile) -> SourceView:
             (str(scene.get("scene", "")), str(note))
             for scene in document["scenes"]
             for note in scene.get("notes") or ()
+        ),
+        orphans=tuple(
+            (str(orphan["path"]), str(orphan["remove"])) for orphan in document.get("orphans", ())
         ),
     )
 
