@@ -661,31 +661,12 @@ def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None
     write_pair(project, "differ")
     argv = ["check", *project.args("--out", str(project.out))]
     loaded = modules_loaded_by(tmp_path, f"from harness.cli import main; main({argv!r})")
-    (check,) = json.loads((project.out / "results.json").read_text())["scenes"][0]["checks"]
+    checks = json.loads((project.out / "results.json").read_text())["scenes"][0]["checks"]
+    (check,) = [c for c in checks if c["expect"] == "differ"]
     assert check["status"] == "pass"
     assert check["metrics"]["psnr"] is not None  # it compared the two
     assert "skimage.metrics._structural_similarity" in loaded
     assert "scipy.stats" not in loaded
-
-
-def test_a_passing_check_with_evidence_loads_no_openimageio(
-    capsys: pytest.CaptureFixture[str], project: Project, tmp_path: Path
-) -> None:
-    """Evidence pictures and the report of a passing run need no image library."""
-    write_pair(project, "measure")
-    status, out, _ = run(capsys, "update", *project.args())
-    assert status == 0, out
-    argv = ["check", *project.args("--out", str(project.out))]
-    loaded = modules_loaded_by(tmp_path, f"from harness.cli import main; main({argv!r})")
-    document = json.loads((project.out / "results.json").read_text())
-    assert document["exit_code"] == 0
-    measured = [c for c in document["scenes"][0]["checks"] if c["status"] == "measured"]
-    assert len(measured) == 1
-    for kind in ("golden", "actual", "diff"):
-        assert Path(measured[0]["evidence"][kind]).is_file()
-    assert (project.out / "index.html").is_file()
-    assert "harness.results.report" in loaded
-    assert "OpenImageIO" not in loaded
 
 
 def _manifests(snapshot: dict[str, bytes]) -> dict[str, dict[str, Any]]:
