@@ -1,6 +1,35 @@
-"""The harness's exceptions: each message names the file, scene or argument at fault."""
+"""The harness's exceptions: each message names the file, scene or argument at fault.
+
+A name put into a message (a script's path, a scene named after it) goes
+through :func:`printable` first, so that whatever characters the file system
+allowed in it, the message stays one line and shows the name as it is.
+"""
 
 from __future__ import annotations
+
+import re
+
+_UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\ud800-\udfff]")
+_ESCAPES = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+
+
+def printable(name: object) -> str:
+    """``name`` (a path, a file or scene name) with every character that is not printable
+    escaped as Python writes it in a string: a newline as ``\\n``, a tab as ``\\t``, an
+    escape as ``\\x1b``, a line or paragraph separator as ``\\u2028``, and a byte that was
+    not UTF-8 (kept by :func:`os.fsdecode` as a lone surrogate) as ``\\xNN``, the byte.
+    Everything else, non-ASCII letters included, is left as it is."""
+
+    def escaped(match: re.Match[str]) -> str:
+        char = match.group()
+        code = ord(char)
+        if char in _ESCAPES:
+            return _ESCAPES[char]
+        if 0xDC80 <= code <= 0xDCFF:  # surrogateescape: the undecodable byte
+            return f"\\x{code - 0xDC00:02x}"
+        return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+
+    return _UNPRINTABLE.sub(escaped, str(name))
 
 
 class HarnessError(Exception):

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from harness.errors import UsageError
+from harness.errors import UsageError, printable
 from harness.render.backend import BACKENDS, default_backend, select_backend
 from harness.results.oneline import one_line
 from harness.run.invocation import DEFAULT_GOLDEN, DEFAULT_SCENES, Invocation
@@ -109,12 +109,33 @@ def load_selected(
     suite = load_suite(scenes_dir, timeout)
     known = set(suite.names) | {f.name for f in suite.failures}
     unknown = [n for n in names if n not in known]
+    for name in unknown:
+        _frame_named(suite, name)
     if unknown:
-        listed = ", ".join(sorted(known)) or "none"
+        listed = ", ".join(map(printable, sorted(known))) or "none"
         raise UsageError(f"unknown scene {', '.join(map(repr, unknown))}; known scenes: {listed}")
     if not known:
-        raise UsageError(f"{scenes_dir}: no scene scripts (*.py) found")
+        raise UsageError(f"{printable(scenes_dir)}: no scene scripts (*.py) found")
     return suite
+
+
+def _frame_named(suite: Suite, word: str) -> None:
+    """A ``SCENE/FRAME`` word given where only scenes are taken: an unknown frame is named
+    with the frames its scene has; a known one is told to name its scene."""
+    scene, slash, frame = word.partition("/")
+    loaded = suite.get(scene) if slash else None
+    if loaded is None:
+        return
+    frames = [f.name for f in loaded.scene.frames]
+    if frame not in frames:
+        raise UsageError(
+            f"unknown frame {frame!r} in scene {scene!r} ({word!r}); "
+            f"its frames: {', '.join(frames)}"
+        )
+    raise UsageError(
+        f"{word!r}: this command takes whole scenes; name the scene, {scene!r} "
+        "(SCENE/FRAME is for update and accept)"
+    )
 
 
 def find_scene(suite: Suite, name: str) -> LoadedScene:
@@ -150,8 +171,13 @@ def print_report(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
     """Each problem as a headline and indented details, the notes, then the measured checks."""
     from harness.results.text import report_lines
 
-    for line in report_lines(run, verbose=verbose, quiet=quiet):
-        indent = line[: len(line) - len(line.lstrip(" "))]  # a detail line keeps its indent
+    print_lines(report_lines(run, verbose=verbose, quiet=quiet))
+
+
+def print_lines(lines: list[str]) -> None:
+    """Each line as one line, a detail line keeping its indent."""
+    for line in lines:
+        indent = line[: len(line) - len(line.lstrip(" "))]
         print(indent + one_line(line))
 
 

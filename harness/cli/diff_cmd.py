@@ -1,6 +1,6 @@
 """Compare two image files the way OpenImageIO's idiff does, and exit with a status.
 
-Thresholds are in levels of 255, the unit of ``check``'s ``color_threshold``:
+Thresholds are in levels of 255, the unit of check's color_threshold:
 a pixel is over --fail when one of its channels differs by more than that many
 levels (in an 8-bit image a level is one code value; in a float image it is
 1/255 of 1.0).  The verdict is idiff's: FAILURE when more than --failpercent
@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING
 
 from harness.errors import ImageFileError, UsageError
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
-from harness.files.bounded_files import FileRefused, check_regular_file
 
 if TYPE_CHECKING:
     from OpenImageIO import ImageBuf
@@ -106,12 +105,9 @@ def run(args: argparse.Namespace) -> int:
 def _read(path: Path) -> ImageBuf:
     import OpenImageIO as oiio
 
-    from harness.files.image_files import MAX_SIDE
+    from harness.files.image_files import MAX_SIDE, check_image_file
 
-    try:
-        check_regular_file(path)  # no FIFO, no device, nothing past the size cap
-    except FileRefused as exc:
-        raise ImageFileError(str(exc)) from None
+    check_image_file(path)  # no FIFO, no device, nothing past the size cap, no LFS pointer
     image = oiio.ImageBuf(str(path))  # lazy: the header is read first, then checked
     spec = image.spec()
     if not image.has_error and max(spec.width, spec.height) > MAX_SIDE:

@@ -1,10 +1,16 @@
-"""Merge the out folders of a sharded check (--shard K/N) into one results.json and report."""
+"""Merge the out folders of a sharded check (--shard K/N) into one results.json and report.
+
+It prints what one unsharded check would have printed: each failing frame
+or check as a headline with its details (why, metrics, evidence in the
+merged folder, the accept command), the scenes' notes, then the summary.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from harness.cli._common import print_lines
 from harness.errors import UsageError
 
 
@@ -25,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from harness.results.github import publish
     from harness.results.report import build_report, read_results
+    from harness.results.text import document_report_lines
     from harness.run.evidence import EvidenceFolder
     from harness.run.merge import copy_evidence, merge, summary, write_merged
 
@@ -37,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     copied = copy_evidence(args.folders, args.out)
     path = write_merged(document, args.out)
     page = build_report([read_results(args.out)], args.out)
+    print_lines(document_report_lines(document))
     print(summary(document))
     print(f"merged {len(args.folders)} folders, {copied} evidence files: {path}")
     print(f"report: {page}")

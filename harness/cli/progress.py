@@ -14,6 +14,7 @@ import sys
 from types import TracebackType
 from typing import IO, Any
 
+from harness.errors import printable
 from harness.results.model import SceneResult
 from harness.results.oneline import one_line
 from harness.run.workers import UnitOutcome, UnitTask
@@ -57,9 +58,9 @@ class Progress:
 def scene_line(result: SceneResult) -> str:
     """``spin: pass, 24 frames, 72 checks`` (or the scene's error)."""
     if result.error and not result.frames:
-        return f"{result.scene}: error: {result.error}"
+        return f"{printable(result.scene)}: error: {result.error}"
     status = result.to_dict()["status"]
     bad = sum(f.status != "pass" for f in result.frames)
     failing = f" ({bad} not passing)" if bad else ""
     counts = f"{len(result.frames)} frames{failing}, {len(result.checks)} checks"
-    return f"{result.scene}: {status}, {counts}"
+    return f"{printable(result.scene)}: {status}, {counts}"

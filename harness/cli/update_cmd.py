@@ -1,7 +1,9 @@
 """Regenerate golden images on purpose: only frames whose pixels changed are rewritten.
 
-``SCENE/FRAME`` writes only that frame's golden; the frames its checks compare
-it with are rendered too, and any failing check involving it refuses the update.
+SCENE/FRAME writes only that frame's golden; the frames its checks compare it
+with are rendered too, and any failing check involving it refuses the update.
+Every frame is audited first (see harness audit): a frame the audit refuses,
+or a check that fails, leaves the scene's goldens as they were.
 """
 
 from __future__ import annotations

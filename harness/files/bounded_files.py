@@ -50,6 +50,21 @@ def read_bounded(path: Path, limit: int = MAX_FILE_BYTES) -> bytes:
         os.close(descriptor)
 
 
+def read_head(path: Path, count: int, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The first ``count`` bytes of the regular file ``path`` (all of it, if shorter);
+    refused, as :func:`read_bounded` refuses, beyond ``limit`` bytes."""
+    descriptor = _open(path)
+    try:
+        _checked_size(path, descriptor, limit)
+        chunks, total = [], 0
+        while total < count and (chunk := os.read(descriptor, count - total)):
+            chunks.append(chunk)
+            total += len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(descriptor)
+
+
 def sha256_bounded(path: Path, limit: int = MAX_FILE_BYTES) -> str:
     """The SHA-256 of the regular file ``path``, read in chunks; refused beyond ``limit``."""
     digest, total = hashlib.sha256(), 0

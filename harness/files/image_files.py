@@ -16,11 +16,12 @@ that reads and writes no image file (``harness list``, a ``check`` whose
 frames all pass on the golden fast path and keep no evidence) never loads it.
 
 Reading trusts nothing in the file: it must be a regular file under the
-size cap of :mod:`harness.files.bounded_files` (no FIFO, no link to a device), and
-its header (OpenImageIO's spec) is checked — dimensions, channels and pixel
-format, and the size the caller expects — before a single pixel is decoded,
-so a small file that declares a huge image (a decompression bomb) costs
-nothing.
+size cap of :mod:`harness.files.bounded_files` (no FIFO, no link to a device)
+and not a Git LFS pointer (:func:`check_image_file`: one line saying so, and
+to run ``git lfs pull``, instead of a decoder's complaint), and its header
+(OpenImageIO's spec) is checked — dimensions, channels and pixel format, and
+the size the caller expects — before a single pixel is decoded, so a small
+file that declares a huge image (a decompression bomb) costs nothing.
 """
 
 from __future__ import annotations
@@ -36,8 +37,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from harness.errors import ImageFileError
-from harness.files.bounded_files import FileRefused, check_regular_file
+from harness.errors import ImageFileError, printable
+from harness.files.bounded_files import FileRefused, read_head
 
 if TYPE_CHECKING:
     import OpenImageIO as oiio
@@ -52,6 +53,11 @@ EXR_COMPRESSION = "zip:4"
 MAX_SIDE = 8192  # pixels; twice the largest scene size (harness.scene.scene.MAX_SIDE)
 MAX_DECODED_BYTES = 512 * 2**20
 Size = tuple[int, int]  # (width, height)
+#: How a Git LFS pointer file begins (the spec's first line; early pointers name "hawser").
+LFS_POINTERS = (
+    b"version https://git-lfs.github.com/spec/v1",
+    b"version https://hawser.github.com/spec/v1",
+)
 
 
 def write_png(
@@ -111,10 +117,7 @@ def _read(
 ) -> tuple[NDArray[np.generic], oiio.ImageSpec]:
     import OpenImageIO as oiio
 
-    try:
-        check_regular_file(path)
-    except FileRefused as exc:
-        raise ImageFileError(str(exc)) from None
+    check_image_file(path)
     with _library_stderr() as printed:  # libpng prints its errors itself: into the message
         image = oiio.ImageInput.open(str(path))
         if image is None:
@@ -131,6 +134,28 @@ def _read(
     if pixels.ndim == 2:
         pixels = pixels[..., None]
     return pixels, spec
+
+
+def is_lfs_pointer(path: Path) -> bool:
+    """Whether ``path`` is a regular file that holds a Git LFS pointer (no error if not)."""
+    try:
+        return read_head(path, max(map(len, LFS_POINTERS))).startswith(LFS_POINTERS)
+    except FileRefused:
+        return False
+
+
+def check_image_file(path: Path) -> None:
+    """Raise :class:`~harness.errors.ImageFileError` unless ``path`` is a regular file under
+    the size cap that could be an image: a Git LFS pointer left where its image should be
+    (a clone without ``git lfs pull``) is named as one."""
+    try:
+        head = read_head(path, max(map(len, LFS_POINTERS)))
+    except FileRefused as exc:
+        raise ImageFileError(str(exc)) from None
+    if head.startswith(LFS_POINTERS):
+        raise ImageFileError(
+            f"{printable(path)} is a Git LFS pointer, not an image: fetch it with `git lfs pull`"
+        )
 
 
 @contextmanager

@@ -24,6 +24,11 @@ A frame that is clipped, too small or unexpectedly insensitive makes
 ``update`` refuse its scene, unless the scene exempts it by name with a
 reason (``Scene(..., exempt={"frame": "why"})``).  :func:`scene_warnings`
 flags inputs that look like mistakes; they never refuse anything.
+
+The frame's audit record in the manifest (:meth:`FrameAudit.to_manifest`)
+also carries the scene's reasons for the frame: its ``exempt`` one (with the
+problems it excuses) and its ``agreement_exempt`` one (its representations
+need not agree with its primary one; see :mod:`harness.scene.scene`).
 """
 
 from __future__ import annotations
@@ -90,18 +95,15 @@ class FrameAudit:
     margin_px: int  # the cube's smallest distance to the border; -1 when no cube is drawn
     sensitivity: tuple[Sensitivity, ...]
     exempt: str = ""
+    agreement_exempt: str = ""  # why the frame's representations need not agree
+    near_edges: tuple[str, ...] = ()  # the image edges closer to the cube than MARGIN_PX
 
     @property
     def problems(self) -> tuple[str, ...]:
         """Why the frame cannot be trusted, whether or not the scene exempts it."""
         found = []
         if self.margin_px < MARGIN_PX:
-            found.append(
-                "no cube in view"
-                if self.margin_px < 0
-                else f"clipped: the cube comes within {self.margin_px}px of the border "
-                f"(needs {MARGIN_PX}px)"
-            )
+            found.append("no cube in view" if self.margin_px < 0 else self._clipped())
         if self.coverage < MIN_COVERAGE:
             found.append(
                 f"too small: the cube covers {self.coverage:.2%} (needs {MIN_COVERAGE:.0%})"
@@ -122,6 +124,20 @@ class FrameAudit:
         """Perturbations invisible by construction, with the reason."""
         return {s.perturbation: s.by_construction for s in self.sensitivity if s.by_construction}
 
+    def _clipped(self) -> str:
+        """``clipped: the cube touches the left edge of the image (…)``."""
+        if self.near_edges:
+            plural = "s" if len(self.near_edges) > 1 else ""
+            where = f"the {' and '.join(self.near_edges)} edge{plural} of the image"
+        else:
+            where = "an edge of the image"
+        how = (
+            f"touches {where}"
+            if self.margin_px == 0
+            else f"comes within {self.margin_px}px of {where}"
+        )
+        return f"clipped: the cube {how} (it must stay {MARGIN_PX}px inside every edge)"
+
     def refusal(self) -> str:
         problems = "; ".join(self.problems)
         return f"audit: {problems}; fix the scene or exempt {self.frame!r} with a reason"
@@ -136,6 +152,8 @@ class FrameAudit:
         if self.exempt:
             record["exempt"] = self.exempt
             record["problems"] = list(self.problems)
+        if self.agreement_exempt:
+            record["agreement_exempt"] = self.agreement_exempt
         return record
 
 
@@ -184,23 +202,39 @@ def audit_frame(
         moved = renderer.render(perturbed, frame.pivot, scene.size)
         reasons = rejections(moved, image, scene.tolerance)
         sensitivity.append(Sensitivity(perturbation=name, caught=bool(reasons), reasons=reasons))
+    margin, near_edges = _margin(mask)
     return FrameAudit(
         scene=scene.name,
         frame=frame.name,
         coverage=float(mask.mean()),
-        margin_px=_margin(mask),
+        margin_px=margin,
         sensitivity=tuple(sensitivity),
         exempt=scene.exempt.get(frame.name, ""),
+        agreement_exempt=scene.agreement_exempt.get(frame.name, ""),
+        near_edges=near_edges,
     )
 
 
-def _margin(mask: np.ndarray) -> int:
-    """The smallest distance, in whole pixels, from a covered pixel to the border; -1 if none."""
+def _margin(mask: np.ndarray) -> tuple[int, tuple[str, ...]]:
+    """The smallest distance, in whole pixels, from a covered pixel to the border (-1 if
+    none), and the edges of the image closer than :data:`MARGIN_PX` to one, nearest first.
+
+    ``mask`` is ``(H, W)``, row 0 at the top of the image as it is written and shown.
+    """
     rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if rows.size == 0:
-        return -1
+        return -1, ()
     height, width = mask.shape
-    return int(min(rows[0], columns[0], height - 1 - rows[-1], width - 1 - columns[-1]))
+    distances = {
+        "top": int(rows[0]),
+        "bottom": int(height - 1 - rows[-1]),
+        "left": int(columns[0]),
+        "right": int(width - 1 - columns[-1]),
+    }
+    near = sorted(
+        (edge for edge, d in distances.items() if d < MARGIN_PX), key=lambda edge: distances[edge]
+    )
+    return min(distances.values()), tuple(near)
 
 
 def scene_warnings(scene: Scene) -> list[str]:

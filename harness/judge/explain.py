@@ -87,10 +87,17 @@ class Explanation:
             parts = ["inputs unchanged: the difference comes from the code or the renderer"]
         if self.provenance_changed:
             parts.append("renderer differs: " + "; ".join(self.provenance_changed))
-        counts = {Moved.CUBE: self.cube_pixels, Moved.MARKER: self.marker_pixels}
-        detail = ", ".join(f"{k} {v}px" for k, v in counts.items() if v)
-        parts.append(f"moved: {self.moved}" + (f" ({detail})" if detail else ""))
+        parts.append(f"moved: {self.moved}" + self._counts())
         return "; ".join(parts)
+
+    def _counts(self) -> str:
+        """`` (pixels failing on colour, coverage or depth: 594 on the cube, 6 on the pivot
+        marker)``: what the numbers count, said with them; ``""`` when none fails."""
+        counts = {Moved.CUBE: self.cube_pixels, Moved.MARKER: self.marker_pixels}
+        on = [f"{count} on the {name}" for name, count in counts.items() if count]
+        if not on:
+            return ""
+        return f" (pixels failing on colour, coverage or depth: {', '.join(on)})"
 
     def to_dict(self) -> dict[str, Any]:
         return {

@@ -1,45 +1,89 @@
-"""What ``check`` and ``update`` print: problems as a headline with indented details.
+"""What ``check``, ``update`` and ``merge`` print: problems as a headline with indented details.
 
 A failing frame or check reads as::
 
     FAIL    spin/outside_135
             536 pixels differ (> 0); depth differs by 5.77e-01 (> 0.0001)
             differing=536px (0.818%) max_color=245 depth=5.77e-01 rms=11.868 …
-            golden  golden/spin/outside_135.png
-            actual  harness-out/spin/outside_135.actual.png
-            diff    harness-out/spin/outside_135.diff.png
+            golden       golden/spin/outside_135.png
+            actual       harness-out/spin/outside_135.actual.png
+            diff         harness-out/spin/outside_135.diff.png
 
-Measured checks judge nothing: they are one table, printed with ``--verbose``
-(otherwise a line says how many there are).  The one-line form of a result
-(``FrameResult.line()``) stays for the pytest plugin's failure messages.
+A check compares two representations, not a render with a golden, so its
+images are labelled by the images they are (``a:quaternion``, ``a:matrix``),
+then ``diff``.
+
+The lines are made from a result's record, as ``results.json`` holds it
+(:func:`record_problem_lines`): ``check`` prints them from its typed results
+(:func:`report_lines`), ``merge`` from the merged document
+(:func:`document_report_lines`), in the same words.  Measured checks judge
+nothing: they are one table, printed with ``--verbose`` (otherwise a line says
+how many there are).  The one-line form of a result (``FrameResult.line()``)
+stays for the pytest plugin's failure messages.  Scene names are printed
+through :func:`~harness.errors.printable` (a broken script's is its file name).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+from harness.errors import printable
+from harness.judge.compare import Metrics
+from harness.results.labels import record_label
 from harness.results.model import FAILING, CheckResult, FrameResult, RunResult, Status
 
 INDENT = " " * 8
+_FAILING = frozenset(str(status) for status in FAILING)
 
 
 def problem_lines(result: FrameResult | CheckResult) -> list[str]:
-    lines = [f"{result.status.upper():<7} {result.label}"]
-    if result.message:
-        lines.append(INDENT + result.message)
-    explanation = result.explanation if isinstance(result, FrameResult) else None
-    if explanation is not None:
-        lines.append(INDENT + explanation.text())
+    """A failing frame or check as a headline and indented details."""
+    return record_problem_lines(result.to_dict())
+
+
+def record_problem_lines(record: Mapping[str, Any]) -> list[str]:
+    """:func:`problem_lines` of a frame's or a check's record in ``results.json``."""
+    lines = [f"{str(record['status']).upper():<7} {record_label(record)}"]
+    if record.get("message"):
+        lines.append(INDENT + str(record["message"]))
+    explanation = record.get("explanation")
+    if isinstance(explanation, Mapping) and explanation.get("text"):
+        lines.append(INDENT + str(explanation["text"]))
     details = []
-    gap = result.rotation_gap_deg if isinstance(result, CheckResult) else None
-    if gap is not None and isinstance(result, CheckResult) and not result.identical:
+    gap = record.get("rotation_gap_deg")
+    if "first" in record and gap is not None and not record.get("identical"):
         details.append(f"rotation_gap={gap:.4f}deg")
-    if result.metrics is not None:
-        details.append(result.metrics.summary())
+    metrics = record.get("metrics")
+    if isinstance(metrics, Mapping):
+        details.append(Metrics.from_dict(metrics).summary())
     if details:
         lines.append(INDENT + "  ".join(details))
-    lines += [f"{INDENT}{k:<12} {v}" for k, v in result.evidence.paths().items()]
-    if isinstance(result, FrameResult) and result.accept_command:
-        lines.append(f"{INDENT}accept with: {result.accept_command}")
+    paths = _evidence(record)
+    width = max([12, *(len(label) for label in paths)])
+    lines += [f"{INDENT}{label:<{width}} {path}" for label, path in paths.items()]
+    if record.get("accept_command"):
+        lines.append(f"{INDENT}accept with: {record['accept_command']}")
     return lines
+
+
+def _evidence(record: Mapping[str, Any]) -> dict[str, str]:
+    """The record's evidence files by label: a frame's by role (``golden``, ``actual``,
+    ``diff``, ``actual_depth``, ``golden_depth``), a check's by the image each shows."""
+    evidence = record.get("evidence") or {}
+    paths = {key: value for key, value in evidence.items() if isinstance(value, str)}
+    if "first" not in record:
+        return paths
+    first, second = str(record["first"]), str(record["second"])
+    if first == second:  # the same image twice: keep the roles apart
+        first, second = f"{first} (first)", f"{second} (second)"
+    names = {
+        "golden": first,
+        "actual": second,
+        "golden_depth": f"{first} depth",
+        "actual_depth": f"{second} depth",
+    }
+    return {names.get(key, key): path for key, path in paths.items()}
 
 
 def report_lines(run: RunResult, *, verbose: bool = False, quiet: bool = False) -> list[str]:
@@ -48,7 +92,7 @@ def report_lines(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
     measured: list[CheckResult] = []
     for scene in run.scenes:
         if scene.error:
-            lines.append(f"ERROR   {scene.scene}: {scene.error}")
+            lines.append(f"ERROR   {printable(scene.scene)}: {scene.error}")
         for frame in scene.frames:
             if frame.status in FAILING and frame.message != scene.error:
                 lines += problem_lines(frame)
@@ -58,14 +102,46 @@ def report_lines(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
             elif check.status == Status.MEASURED:
                 measured.append(check)
         if not quiet:
-            lines += [f"NOTE    {scene.scene}: {note}" for note in scene.notes]
+            lines += [f"NOTE    {printable(scene.scene)}: {note}" for note in scene.notes]
     if quiet:
         return lines
     if measured and verbose:
         lines += measured_table(measured)
     elif measured:
-        lines.append(f"{len(measured)} measured checks (not judged): shown with --verbose")
+        lines.append(_measured_count(len(measured), "shown with --verbose"))
     return lines
+
+
+def document_report_lines(document: Mapping[str, Any]) -> list[str]:
+    """:func:`report_lines` of a ``results.json`` document (``merge`` prints its own), but
+    for the measured checks: their count points at the report, which shows them."""
+    lines: list[str] = []
+    measured = 0
+    for scene in _records(document.get("scenes")):
+        name, error = printable(scene.get("scene", "")), scene.get("error") or ""
+        if error:
+            lines.append(f"ERROR   {name}: {error}")
+        for frame in _records(scene.get("frames")):
+            if frame.get("status") in _FAILING and frame.get("message") != error:
+                lines += record_problem_lines(frame)
+        for check in _records(scene.get("checks")):
+            if check.get("status") in _FAILING:
+                lines += record_problem_lines(check)
+            elif check.get("status") == Status.MEASURED:
+                measured += 1
+        lines += [f"NOTE    {name}: {note}" for note in scene.get("notes") or ()]
+    if measured:
+        lines.append(_measured_count(measured, "shown in the report"))
+    return lines
+
+
+def _records(values: object) -> Iterable[Mapping[str, Any]]:
+    return [v for v in values if isinstance(v, Mapping)] if isinstance(values, list) else []
+
+
+def _measured_count(count: int, where: str) -> str:
+    checks = "1 measured check" if count == 1 else f"{count} measured checks"
+    return f"{checks} (not judged): {where}"
 
 
 def measured_table(checks: list[CheckResult]) -> list[str]:

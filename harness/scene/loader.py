@@ -7,6 +7,10 @@ OpenGL platform, or does not assign a :class:`Scene` to ``SCENE`` becomes a
 load.  Two scripts that declare one scene name are both failures: neither
 owns the name, so nothing of that scene is checked, written or removed until
 one of them is renamed.
+
+A script's path is written into its messages through
+:func:`~harness.errors.printable`: a file name with a newline or another
+control character in it is shown escaped, and its ``ERROR`` line stays one line.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness.errors import SceneError
+from harness.errors import SceneError, printable
 from harness.scene.scene import Scene
 from harness.timeout import WorkTimedOut, deadline
 
@@ -39,7 +43,8 @@ class LoadFailure:
 
     @property
     def name(self) -> str:
-        """The scene it declared, else the script's stem: the best name a broken script has."""
+        """The scene it declared, else the script's stem: the best name a broken script has
+        (as the file system spells it: print it through :func:`~harness.errors.printable`)."""
         return self.scene or self.script.stem
 
 
@@ -69,14 +74,14 @@ def load_suite(folder: Path, timeout: float | None = None) -> Suite:
     A script that runs longer than ``timeout`` seconds is a failure to load.
     """
     if not folder.is_dir():
-        raise SceneError(f"{folder}: scene folder not found")
+        raise SceneError(f"{printable(folder)}: scene folder not found")
     loaded: list[LoadedScene] = []
     failures: list[LoadFailure] = []
     for script in sorted(folder.glob("*.py")):
         if script.name.startswith("_"):
             continue
         try:
-            with deadline(timeout, str(script)):
+            with deadline(timeout, printable(script)):
                 loaded.append(LoadedScene(script=script, scene=load_scene(script)))
         except WorkTimedOut as exc:
             failures.append(LoadFailure(script=script, message=str(exc)))
@@ -93,9 +98,9 @@ def load_suite(folder: Path, timeout: float | None = None) -> Suite:
                 LoadFailure(
                     script=each.script,
                     scene=each.scene.name,
-                    message=f"{each.script}: scene name {each.scene.name!r} is declared by both "
-                    f"{' and '.join(map(str, scripts))}; rename one (nothing of that scene is "
-                    "checked, written or removed until then)",
+                    message=f"{printable(each.script)}: scene name {each.scene.name!r} is declared "
+                    f"by both {' and '.join(map(printable, scripts))}; rename one (nothing of "
+                    "that scene is checked, written or removed until then)",
                 )
             )
     return Suite(scenes=tuple(scenes), failures=tuple(failures))
@@ -104,13 +109,14 @@ def load_suite(folder: Path, timeout: float | None = None) -> Suite:
 def load_scene(script: Path) -> Scene:
     """Run one scene script and return its ``SCENE``; any failure is a :class:`SceneError`."""
     module_name = f"harness_scene_{script.stem}"
+    shown = printable(script)
     try:
         source = script.read_text(encoding="utf-8")
         code = compile(source, str(script), "exec")
     except SyntaxError as exc:
-        raise SceneError(f"{script}:{exc.lineno}: does not parse: {exc.msg}") from None
+        raise SceneError(f"{shown}:{exc.lineno}: does not parse: {exc.msg}") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(f"{script}: cannot be read: {exc}") from None
+        raise SceneError(f"{shown}: cannot be read: {_reason(exc)}") from None
     spec = importlib.util.spec_from_file_location(module_name, script)
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
@@ -120,12 +126,12 @@ def load_scene(script: Path) -> Scene:
     try:
         exec(code, module.__dict__)
     except SceneError as exc:
-        raise SceneError(f"{script}: {exc}") from None
+        raise SceneError(f"{shown}: {exc}") from None
     except KeyboardInterrupt:
         raise  # a real Ctrl-C stops the run
     except BaseException as exc:  # SystemExit too: a script's exit is its own error
         where = _script_line(exc, script)
-        raise SceneError(f"{script}{where}: raised {type(exc).__name__}: {exc}") from None
+        raise SceneError(f"{shown}{where}: raised {type(exc).__name__}: {exc}") from None
     finally:
         sys.modules.pop(module_name, None)
         forced = os.environ.get(PLATFORM_VARIABLE)
@@ -133,13 +139,13 @@ def load_scene(script: Path) -> Scene:
             _restore_platform(platform, imported=set(sys.modules) - modules_before)
     if forced != platform:
         raise SceneError(
-            f"{script}: sets {PLATFORM_VARIABLE}={forced!r}; the harness chooses the OpenGL "
+            f"{shown}: sets {PLATFORM_VARIABLE}={forced!r}; the harness chooses the OpenGL "
             f"platform (--backend), leave it alone"
         )
     scene = getattr(module, "SCENE", None)
     if not isinstance(scene, Scene):
         raise SceneError(
-            f"{script}: must assign a harness.scene.Scene to SCENE, found {type(scene).__name__}"
+            f"{shown}: must assign a harness.scene.Scene to SCENE, found {type(scene).__name__}"
         )
     return scene
 
@@ -153,6 +159,13 @@ def _restore_platform(platform: str | None, *, imported: set[str]) -> None:
         os.environ[PLATFORM_VARIABLE] = platform
     for name in imported:
         sys.modules.pop(name, None)
+
+
+def _reason(exc: OSError | UnicodeDecodeError) -> str:
+    """Why a script cannot be read, without its path again (an OSError repeats it)."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    return str(exc)
 
 
 def _script_line(exc: BaseException, script: Path) -> str:

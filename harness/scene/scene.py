@@ -16,10 +16,25 @@ Images are named ``"frame"`` (the frame's primary representation) or
 ``"frame:representation"``.  A :class:`Check` pairs two images and says what
 is expected of them: :func:`agree` (within the scene's ``agreement``
 tolerance), :func:`differ` (they must not agree), or :func:`measure` (report
-how far apart they are, judge nothing).  Without ``checks``, every
-representation of every frame must agree with the frame's primary one.
-``exempt`` names frames the audit (:mod:`harness.judge.audit`) lets through, each
-with the reason why.
+how far apart they are, judge nothing).
+
+**The default agreement is always there.**  Every representation of every
+frame must agree with the frame's primary one
+(:func:`every_representation_agrees`), and a scene's ``checks`` add to that:
+``checks=[differ("a", "b")]`` keeps every agreement and adds one check.  A
+check that names the same two images as a default agreement (in either
+order) replaces that one agreement, and only it: ``measure("t", "t:nlerp")``
+measures the pair instead of requiring it to agree, and listing the
+defaults themselves (``[*every_representation_agrees(frames), ...]``)
+changes nothing.  The default checks come first, in frame order, then the
+scene's own, in the order given.
+
+``exempt`` names frames the audit (:mod:`harness.judge.audit`) lets through,
+each with the reason why.  ``agreement_exempt`` names frames whose
+representations need not agree with their primary one, each with the
+reason why; the scene's ``checks`` still apply to them.  Both are recorded
+in the frame's manifest entry (its ``audit`` record) and shown by ``harness
+list --frames``.
 """
 
 from __future__ import annotations
@@ -123,6 +138,12 @@ class Scene:
     size: tuple[int, int] = DEFAULT_SIZE
     description: str = ""
     exempt: Mapping[str, str] = field(default_factory=dict, hash=False)  # a dict: not hashed
+    agreement_exempt: Mapping[str, str] = field(default_factory=dict, hash=False)
+    #: The frames of the scene as its script declared them, set by the scene itself.  A part
+    #: of it (:func:`dataclasses.replace` with some frames and the checks among them, as
+    #: ``update SCENE/FRAME`` and the work units make) keeps them: its checks are complete as
+    #: given (no default is added again), and its exemptions may name frames it left out.
+    _declared: tuple[str, ...] = field(default=(), repr=False, compare=False)
     resolved_checks: tuple[ResolvedCheck, ...] = field(init=False, repr=False, compare=False)
     _by_name: Mapping[str, Frame] = field(init=False, repr=False, compare=False, hash=False)
 
@@ -147,10 +168,23 @@ class Scene:
                 f"got {self.size!r}"
             )
         object.__setattr__(self, "_by_name", {frame.name: frame for frame in self.frames})
-        self._check_exemptions(seen)
-        checks = every_representation_agrees(self.frames) if self.checks is None else self.checks
-        object.__setattr__(self, "checks", tuple(checks))
-        object.__setattr__(self, "resolved_checks", tuple(self._resolve(c) for c in checks))
+        part = bool(self._declared)
+        if not part:
+            object.__setattr__(self, "_declared", tuple(frame.name for frame in self.frames))
+        elif not seen <= set(self._declared):
+            raise SceneError(f"scene {self.name!r}: a part of it holds frames it does not declare")
+        declared = set(self._declared)
+        object.__setattr__(self, "exempt", self._reasons("exempt", self.exempt, declared))
+        object.__setattr__(
+            self,
+            "agreement_exempt",
+            self._reasons("agreement_exempt", self.agreement_exempt, declared),
+        )
+        own = [(check, self._resolve(check)) for check in self.checks or ()]
+        if not part:
+            own = self._defaults(own) + own
+        object.__setattr__(self, "checks", tuple(check for check, _ in own))
+        object.__setattr__(self, "resolved_checks", tuple(resolved for _, resolved in own))
 
     @property
     def agreement_tolerance(self) -> Tolerance:
@@ -160,17 +194,38 @@ class Scene:
         """The frame called ``name`` (a lookup, not a search: scenes may hold thousands)."""
         return self._by_name[name]
 
-    def _check_exemptions(self, frames: set[str]) -> None:
-        """``exempt`` names frames of this scene, each with a reason
-        (see :mod:`harness.judge.audit`)."""
-        object.__setattr__(self, "exempt", dict(self.exempt))
-        for frame, reason in self.exempt.items():
+    def _reasons(self, argument: str, given: object, frames: set[str]) -> dict[str, str]:
+        """``exempt`` or ``agreement_exempt``: frames of this scene, each with a reason."""
+        if not isinstance(given, Mapping):
+            raise SceneError(
+                f"scene {self.name!r}: {argument} must map frame names to reasons, "
+                f"got {type(given).__name__}"
+            )
+        reasons = dict(given)
+        for frame, reason in reasons.items():
             if frame not in frames:
-                raise SceneError(f"scene {self.name!r}: exempt names unknown frame {frame!r}")
+                raise SceneError(f"scene {self.name!r}: {argument} names unknown frame {frame!r}")
             if not isinstance(reason, str) or not reason.strip():
                 raise SceneError(
-                    f"scene {self.name!r}: exempt[{frame!r}] needs a reason, got {reason!r}"
+                    f"scene {self.name!r}: {argument}[{frame!r}] needs a reason, got {reason!r}"
                 )
+        return reasons
+
+    def _defaults(
+        self, own: list[tuple[Check, ResolvedCheck]]
+    ) -> list[tuple[Check, ResolvedCheck]]:
+        """The default agreements the scene's own checks leave to add: not those of a frame
+        in ``agreement_exempt``, nor those whose two images a check of the scene names."""
+        named = {frozenset((resolved.first, resolved.second)) for _, resolved in own}
+        defaults = [
+            (check, self._resolve(check)) for check in every_representation_agrees(self.frames)
+        ]
+        return [
+            (check, resolved)
+            for check, resolved in defaults
+            if resolved.first.frame not in self.agreement_exempt
+            and frozenset((resolved.first, resolved.second)) not in named
+        ]
 
     def _resolve(self, check: Check) -> ResolvedCheck:
         return ResolvedCheck(

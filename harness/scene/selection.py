@@ -65,7 +65,9 @@ def needed_part(scene: Scene, frames: frozenset[str]) -> Scene:
     """``scene`` cut down to ``frames``, the checks that involve them, and their partners.
 
     The frames keep the scene's order; every check that names one of
-    ``frames`` is kept, whatever its other image.
+    ``frames`` is kept, whatever its other image.  The part holds exactly
+    those checks: a partner's own agreements are not added back, and the
+    scene's exemptions stay valid though they may name frames left out.
     """
     checks = [
         Check(str(c.first), str(c.second), c.expect)

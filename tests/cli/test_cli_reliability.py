@@ -387,7 +387,7 @@ SCENE = Scene(
         Pose(name="none", rotation=None, pivot=(0, 0, 0)),
         Pose(name="huge", rotation=AxisAngle(axis=(1, 0, 0), angle=1e308), pivot=(1e308, 1e308, 0)),
     ],
-    checks=[],
+    agreement_exempt={"none": "no rotation, on purpose", "huge": "overflows, on purpose"},
 )
 """
 
@@ -497,7 +497,7 @@ def test_every_error_is_one_line_even_from_libpng_and_odd_names(
     start = lines.index("ERROR   tiny/a040")  # the frame's headline, then its details
     png_line = lines[start + 1]
     assert "corrupt or truncated: PNG read error" in png_line
-    assert any("evil | name\\x1b[2J" in line and "two | lines\\x1b[31m" in line for line in lines)
+    assert any("evil\\nname\\x1b[2J" in line and "two | lines\\x1b[31m" in line for line in lines)
 
 
 def test_a_script_importing_opengl_in_a_fresh_process_gets_the_harness_platform(

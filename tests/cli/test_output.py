@@ -106,7 +106,10 @@ def test_in_github_actions_a_summary_and_annotations_are_written(
     assert len(annotations) == 2
     text = summary.read_text()
     assert "| frames | 11 | 1 | 0 | 1 | 0 | |" in text
-    accept = f"harness accept --from {regressed.out} tiny/a040 --golden {regressed.golden}"
+    accept = (  # accept audits what it promotes: it names the scenes too
+        f"harness accept --from {regressed.out} tiny/a040 "
+        f"--scenes {regressed.scenes} --golden {regressed.golden}"
+    )
     assert f"`{accept}`" in text
     assert "| fail | `tiny/a040` | differing=" in text
     monkeypatch.delenv("GITHUB_ACTIONS")

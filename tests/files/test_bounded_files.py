@@ -12,6 +12,7 @@ from harness.files.bounded_files import (
     FileRefused,
     check_regular_file,
     read_bounded,
+    read_head,
     sha256_bounded,
 )
 
@@ -49,3 +50,14 @@ def test_a_file_over_the_cap_is_refused_before_it_is_read(tmp_path: Path) -> Non
     with pytest.raises(FileRefused, match="is 101 bytes, more than the 100 allowed"):
         read_bounded(path, limit=100)
     assert read_bounded(path, limit=101) == b"x" * 101
+
+
+def test_the_head_of_a_file_is_read_no_further(tmp_path: Path) -> None:
+    path = tmp_path / "f"
+    path.write_bytes(b"0123456789")
+    assert read_head(path, 4) == b"0123"
+    assert read_head(path, 64) == b"0123456789"
+    with pytest.raises(FileRefused, match="not a regular file"):
+        read_head(tmp_path, 4)
+    with pytest.raises(FileRefused, match="more than the 5 allowed"):
+        read_head(path, 4, limit=5)

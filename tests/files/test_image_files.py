@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from harness.errors import ImageFileError
-from harness.files.image_files import read_exr, read_png, write_exr, write_png
+from harness.files.image_files import (
+    check_image_file,
+    is_lfs_pointer,
+    read_exr,
+    read_png,
+    write_exr,
+    write_png,
+)
 
 
 def test_png_round_trip_keeps_pixels_and_metadata(tmp_path: Path) -> None:
@@ -129,3 +137,34 @@ def test_libpng_prints_nothing_of_its_own(
     with pytest.raises(ImageFileError, match="corrupt or truncated"):
         read_png(path)
     assert capfd.readouterr().err == ""
+
+
+LFS_POINTER = (
+    "version https://git-lfs.github.com/spec/v1\n"
+    "oid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\n"
+    "size 12345\n"
+)  # what a clone without `git lfs pull` holds in place of the image
+
+
+@pytest.mark.parametrize("read", [read_png, read_exr])
+def test_a_git_lfs_pointer_is_named_as_one_in_one_line(
+    tmp_path: Path, read: Callable[[Path], object]
+) -> None:
+    path = tmp_path / "inside_030.png"
+    path.write_text(LFS_POINTER)
+    with pytest.raises(ImageFileError) as raised:
+        read(path)
+    assert str(raised.value) == (
+        f"{path} is a Git LFS pointer, not an image: fetch it with `git lfs pull`"
+    )
+    assert is_lfs_pointer(path)
+
+
+def test_a_file_merely_mentioning_lfs_is_not_taken_for_a_pointer(tmp_path: Path) -> None:
+    path = tmp_path / "a.png"
+    path.write_text("not an image; " + LFS_POINTER)
+    with pytest.raises(ImageFileError, match="cannot be read as an image"):
+        read_png(path)
+    check_image_file(path)  # a regular file that may be an image: the decoder decides
+    assert not is_lfs_pointer(path)
+    assert not is_lfs_pointer(tmp_path / "missing.png")

@@ -92,6 +92,42 @@ def test_a_frame_leaving_the_view_is_clipped() -> None:
     assert audit.margin_px < MARGIN_PX
     assert audit.refused
     assert "clipped" in audit.refusal()
+    assert audit.near_edges == ("top", "left")  # 2p lies up and left, out of the view
+
+
+@pytest.mark.parametrize(
+    ("margin", "edges", "said"),
+    [
+        (0, ("left",), "the cube touches the left edge of the image"),
+        (1, ("bottom", "right"), "the cube comes within 1px of the bottom and right edges"),
+        (0, (), "the cube touches an edge of the image"),
+    ],
+)
+def test_a_clipped_frame_says_which_edge(margin: int, edges: tuple[str, ...], said: str) -> None:
+    audit = FrameAudit(
+        scene="s", frame="f", coverage=0.1, margin_px=margin, sensitivity=(), near_edges=edges
+    )
+    (problem,) = audit.problems
+    assert problem.startswith(f"clipped: {said}")
+    assert problem.endswith(f"(it must stay {MARGIN_PX}px inside every edge)")
+
+
+def test_the_manifest_records_the_agreement_exemption_beside_the_audit() -> None:
+    audit = FrameAudit(
+        scene="s", frame="f", coverage=0.1, margin_px=9, sensitivity=(), agreement_exempt="why"
+    )
+    assert audit.to_manifest() == {
+        "coverage": 0.1,
+        "margin_px": 9,
+        "insensitive": {},
+        "agreement_exempt": "why",
+    }
+    assert (
+        "agreement_exempt"
+        not in FrameAudit(
+            scene="s", frame="f", coverage=0.1, margin_px=9, sensitivity=()
+        ).to_manifest()
+    )  # a frame without one records what it always did: goldens do not change
 
 
 def test_a_far_away_cube_is_too_small() -> None:
@@ -196,7 +232,7 @@ def test_audit_command_exits_1_on_a_frame_update_would_refuse(
     assert main(["audit", "--scenes", str(project.scenes)]) == 1
     out = capsys.readouterr().out
     assert "REFUSED orbit/gone  audit: too small" in out
-    assert "1 frames trusted, 0 exempt, 1 refused" in out
+    assert "1 frame trusted, 0 exempt, 1 refused" in out
 
 
 def test_list_frames_shows_what_each_frame_cannot_see(

@@ -79,7 +79,7 @@ def test_explanation_text_says_unchanged_or_changed_and_what_moved() -> None:
     same = Explanation(inputs_recorded=True, moved=Moved.CUBE, cube_pixels=3)
     assert same.text() == (
         "inputs unchanged: the difference comes from the code or the renderer; "
-        "moved: cube (cube 3px)"
+        "moved: cube (pixels failing on colour, coverage or depth: 3 on the cube)"
     )
     changed = Explanation(
         inputs_recorded=True,
@@ -91,7 +91,8 @@ def test_explanation_text_says_unchanged_or_changed_and_what_moved() -> None:
     )
     assert changed.text() == (
         "inputs changed: t 0.5 → 0.25; renderer differs: cpu_model: 'A' -> 'B'; "
-        "moved: cube and pivot marker (cube 1px, pivot marker 2px)"
+        "moved: cube and pivot marker "
+        "(pixels failing on colour, coverage or depth: 1 on the cube, 2 on the pivot marker)"
     )
     assert changed.to_dict()["text"] == changed.text()
     unknown = Explanation(inputs_recorded=False)
@@ -187,7 +188,7 @@ def test_unchanged_inputs_blame_the_code_or_the_renderer(
     assert main(["update", *project.args()]) == 0
     manifest_path = project.golden / "turn" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
-    manifest["provenance"]["cpu_model"] = "Some Other CPU"
+    manifest["provenance"]["gl_renderer"] = "Some Other Renderer"
     manifest_path.write_text(json.dumps(manifest))
     golden = project.golden / "turn" / "a.png"
     color, _ = read_png(golden)
@@ -196,9 +197,9 @@ def test_unchanged_inputs_blame_the_code_or_the_renderer(
     capsys.readouterr()
     line, record = failing_frame(project, capsys)
     assert "inputs unchanged: the difference comes from the code or the renderer" in line
-    assert "renderer differs: cpu_model: 'Some Other CPU' ->" in line
+    assert "renderer differs: gl_renderer: 'Some Other Renderer' ->" in line
     assert record["explanation"]["inputs_changed"] == []
-    assert record["explanation"]["provenance_changed"][0].startswith("cpu_model:")
+    assert record["explanation"]["provenance_changed"][0].startswith("gl_renderer:")
 
 
 def test_a_passing_frame_is_never_segmented(

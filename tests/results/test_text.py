@@ -2,11 +2,26 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from harness.judge.compare import Metrics
-from harness.results.model import CheckResult, Evidence, FrameResult, RunResult, SceneResult, Status
-from harness.results.text import measured_table, problem_lines, report_lines
+from harness.results.model import (
+    CheckResult,
+    Evidence,
+    FrameResult,
+    RunResult,
+    SceneResult,
+    Status,
+    run_to_json,
+)
+from harness.results.text import (
+    document_report_lines,
+    measured_table,
+    problem_lines,
+    record_problem_lines,
+    report_lines,
+)
 from harness.scene.scene import Expect, ImageRef
 from harness.scene.tolerance import Tolerance
 
@@ -81,3 +96,57 @@ def test_the_measured_table_aligns_its_columns() -> None:
     assert table[0].split() == ["measured", "gap°", "differ%", "ssim"]
     assert table[1].split() == ["slerp:", "t1:slerp", "~", "t1:nlerp", "3.40", "0.82", "0.9778"]
     assert len({len(row) for row in table}) == 1
+
+
+def failed_check() -> CheckResult:
+    return CheckResult(
+        scene="composition",
+        first=ImageRef("difference0", "direct"),
+        second=ImageRef("difference0", "difference"),
+        expect=Expect.AGREE,
+        status=Status.FAIL,
+        tolerance=Tolerance(),
+        message="536 pixels differ (> 0)",
+        rotation_gap_deg=0.3,
+        metrics=METRICS,
+        evidence=Evidence(golden=Path("1.png"), actual=Path("2.png"), diff=Path("d.png")),
+    )
+
+
+def test_a_checks_images_are_labelled_by_the_representations_they_show() -> None:
+    """A check compares two representations: neither image is a golden."""
+    assert problem_lines(failed_check()) == [
+        "FAIL    composition: difference0:direct agree difference0:difference",
+        "        536 pixels differ (> 0)",
+        "        rotation_gap=0.3000deg  " + METRICS.summary(),
+        "        difference0:direct     1.png",
+        "        difference0:difference 2.png",
+        "        diff                   d.png",
+    ]
+
+
+def test_a_results_record_prints_as_its_result_does() -> None:
+    """merge prints the records of results.json, check its typed results: the same lines."""
+    for result in (failed_frame(), failed_check()):
+        record = json.loads(json.dumps(result.to_dict()))  # as results.json holds it
+        assert record_problem_lines(record) == problem_lines(result)
+
+
+def test_a_results_document_prints_as_its_run_does_but_for_where_measured_checks_are() -> None:
+    scene = SceneResult(
+        scene="bad\nname",
+        script="s.py",
+        frames=(failed_frame(),),
+        checks=(failed_check(), measured(3.4)),
+        notes=("a note",),
+        error="cannot load",
+    )
+    run = RunResult(command="check", scenes=(scene,), provenance=None)
+    document = json.loads(json.dumps(run_to_json(run)))
+    printed = report_lines(run)
+    assert printed[0] == "ERROR   bad\\nname: cannot load"  # the name escaped, one line
+    assert document_report_lines(document) == [
+        *printed[:-1],
+        "1 measured check (not judged): shown in the report",
+    ]
+    assert printed[-1] == "1 measured check (not judged): shown with --verbose"

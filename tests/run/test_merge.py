@@ -177,3 +177,37 @@ def test_a_shard_that_judged_a_frame_outside_its_units_is_refused(
             f"harness merge: {folders[1]} (shard 2/2): {scene['scene']}/{named} is in none "
             "of the units it ran\n"
         )
+
+
+def problems_printed(out: str, summary: str) -> list[str]:
+    """The failing frames, checks and scene errors a run printed before its summary line,
+    each a headline and its details (its notes left out)."""
+    lines = out.splitlines()
+    end = next(i for i, line in enumerate(lines) if line.startswith(summary))
+    kept, keep = [], False
+    for line in lines[:end]:
+        if not line.startswith(" "):
+            keep = line.split(" ")[0] in ("FAIL", "FLAKY", "MISSING", "ERROR")
+        if keep:
+            kept.append(line)
+    return kept
+
+
+def test_merge_names_the_failing_frames_as_the_unsharded_check_does(
+    failing: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = failing.root
+    capsys.readouterr()
+    check(failing, "whole")
+    whole = problems_printed(capsys.readouterr().out, "check: ")
+    check(failing, "one", "--shard", "1/2")
+    check(failing, "two", "--shard", "2/2")
+    capsys.readouterr()
+    main(["merge", str(root / "one"), str(root / "two"), "--out", str(root / "whole2")])
+    merged = problems_printed(capsys.readouterr().out, "merge: ")
+    assert merged == [line.replace(str(root / "whole"), str(root / "whole2")) for line in whole]
+    headlines = [line for line in merged if not line.startswith(" ")]
+    assert headlines[1:] == ["MISSING alpha/a031", "MISSING alpha/a120", "FAIL    beta/a020"]
+    assert headlines[0].startswith("ERROR   broken: ")
+    accept = f"accept with: harness accept --from {root / 'whole2'} beta/a020"
+    assert any(line.strip().startswith(accept) for line in merged)

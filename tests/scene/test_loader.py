@@ -114,3 +114,15 @@ def test_a_script_that_forces_another_opengl_platform_is_its_error(project: Proj
 def test_missing_folder(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="scene folder not found"):
         load_suite(tmp_path / "nowhere")
+
+
+def test_a_script_whose_file_name_holds_control_characters_is_named_escaped(
+    project: Project,
+) -> None:
+    """Its message, and so its ERROR line, stays one line (issue #24)."""
+    project.write_script("bad\nname\x1b[31m", "raise ValueError('no')\n")
+    (failure,) = load_suite(project.scenes).failures
+    assert failure.name == "bad\nname\x1b[31m"  # the name as the file system spells it
+    assert "\n" not in failure.message
+    assert "\x1b" not in failure.message
+    assert "bad\\nname\\x1b[31m.py:1: raised ValueError: no" in failure.message

@@ -46,5 +46,23 @@ def test_needed_part_keeps_the_frames_their_checks_compare_with() -> None:
     )
     part = needed_part(scene, frozenset({"b"}))
     assert [f.name for f in part.frames] == ["b", "c"]
-    assert [c.label for c in part.resolved_checks] == ["b:quaternion differ c:quaternion"]
+    assert [c.label for c in part.resolved_checks] == [  # c's own agreements are not added
+        "b:quaternion agree b:matrix",
+        "b:quaternion agree b:euler",
+        "b:quaternion agree b:axis_angle",
+        "b:quaternion differ c:quaternion",
+    ]
     assert [f.name for f in needed_part(scene, frozenset({"a"})).frames] == ["a"]
+
+
+def test_needed_part_of_a_scene_exempting_a_frame_left_out() -> None:
+    scene = Scene(
+        name="s",
+        frames=[pose("a", 0), pose("b", 10)],
+        exempt={"b": "clipped on purpose"},
+        agreement_exempt={"b": "its paths disagree on purpose"},
+    )
+    part = needed_part(scene, frozenset({"a"}))
+    assert [f.name for f in part.frames] == ["a"]
+    assert part.exempt == {"b": "clipped on purpose"}
+    assert len(part.resolved_checks) == 3
