@@ -28,7 +28,9 @@ FACE_COLORS = {
     (0, 0, 1): (50, 80, 240),
     (0, 0, -1): (240, 220, 40),
 }
+CUBE_SIZE = 1.0  # the edge length
 CAMERA_EYE = (3.8, 2.9, 5.2)
+CAMERA_TARGET = (0.0, 0.0, 0.0)
 CAMERA_FOV_DEG = 40.0
 Z_NEAR, Z_FAR = 2.0, 20.0
 MARKER_RADIUS = 0.06
@@ -54,7 +56,7 @@ class Stage:
         import pyrender
         import trimesh
 
-        cube = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+        cube = trimesh.creation.box(extents=(CUBE_SIZE,) * 3)
         normals = np.rint(cube.face_normals).astype(int).tolist()
         colors = np.array([(*FACE_COLORS[(x, y, z)], 255) for x, y, z in normals])
         cube.visual.face_colors = colors.astype(np.uint8)
@@ -67,7 +69,7 @@ class Stage:
         camera = pyrender.PerspectiveCamera(
             yfov=np.deg2rad(CAMERA_FOV_DEG), znear=Z_NEAR, zfar=Z_FAR
         )
-        camera_pose = look_at(CAMERA_EYE, (0.0, 0.0, 0.0))
+        camera_pose = look_at(CAMERA_EYE, CAMERA_TARGET)
         self.scene.add(camera, pose=camera_pose)
         light_pose = look_at((2.0, 7.0, 5.0), (0.0, 0.0, 0.0))
         self.scene.add(
