@@ -107,10 +107,16 @@ def rejections(
     return _reasons(int(classes.differing.sum()), depth, tolerance)
 
 
+def pixels_differ(count: int, kind: str = "") -> str:
+    """``1 pixel differs``, ``2 edge pixels differ``: a count of pixels, as a sentence says it."""
+    kind = f"{kind} " if kind else ""
+    return f"1 {kind}pixel differs" if count == 1 else f"{count} {kind}pixels differ"
+
+
 def _reasons(differing: int, depth_error: float, tolerance: Tolerance) -> tuple[str, ...]:
     reasons = []
     if differing > tolerance.max_differing_pixels:
-        reasons.append(f"{differing} pixels differ (> {tolerance.max_differing_pixels})")
+        reasons.append(f"{pixels_differ(differing)} (> {tolerance.max_differing_pixels})")
     if depth_error > tolerance.max_depth_error:
         reasons.append(f"depth differs by {depth_error:.2e} (> {tolerance.max_depth_error:g})")
     return tuple(reasons)

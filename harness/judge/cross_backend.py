@@ -66,7 +66,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from harness.judge.compare import Comparison, classify, compute_metrics
+from harness.judge.compare import Comparison, classify, compute_metrics, pixels_differ
 from harness.render.image import RenderedImage
 from harness.scene.tolerance import Tolerance
 
@@ -152,11 +152,11 @@ def compare_across(
     reasons = []
     outside = int((classes.differing & ~band).sum())
     if outside:
-        reasons.append(f"{outside} pixels differ away from the golden's edges ({rule.name})")
+        reasons.append(f"{pixels_differ(outside)} away from the golden's edges ({rule.name})")
     inside = int((classes.differing & band).sum())
     cap = int(rule.max_band_fraction * band.size)
     if inside > cap:
-        reasons.append(f"{inside} edge pixels differ (> {cap}, {rule.name})")
+        reasons.append(f"{pixels_differ(inside, 'edge')} (> {cap}, {rule.name})")
     excess = depth_excess(actual, expected, band, rule)
     if excess > 0:
         reasons.append(

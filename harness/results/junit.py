@@ -13,6 +13,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from harness.errors import printable
 from harness.files.atomic import write_text_atomically
 from harness.results.model import CheckResult, FrameResult, RunResult, Status
 
@@ -21,8 +22,9 @@ def junit_xml(run: RunResult) -> str:
     cases: list[ET.Element] = []
     for scene in run.scenes:
         if scene.error and not scene.frames:
-            case = ET.Element("testcase", classname=scene.scene, name=scene.scene)
-            ET.SubElement(case, "error", message=scene.error)
+            name = printable(scene.scene)  # a broken script's name is its file's: any characters
+            case = ET.Element("testcase", classname=name, name=name)
+            ET.SubElement(case, "error", message=printable(scene.error))
             cases.append(case)
         cases += [_case(scene.scene, frame.frame, frame) for frame in scene.frames]
         cases += [

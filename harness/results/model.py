@@ -384,6 +384,7 @@ def run_to_json(run: RunResult) -> dict[str, Any]:
         "scenes": [s.to_dict() for s in run.scenes],
         "work": None if run.work is None else run.work.to_dict(),
         "orphans": [orphan.to_dict() for orphan in run.orphans],
+        "orphans_allowed": run.orphans_allowed,
     }
 
 

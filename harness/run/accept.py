@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.errors import GoldenError, HarnessError, ImageFileError, SceneError, UsageError
-from harness.files.image_files import read_exr, read_png
+from harness.files.image_files import check_image_file, read_exr, read_png
 from harness.files.zip_folder import is_zip, unpacked
 from harness.judge.audit import audit_frame
 from harness.render.image import RenderedImage
@@ -84,6 +84,10 @@ class Candidate:
         for path, key in ((self.color, "png_sha256"), (self.depth, "exr_sha256")):
             if not path.is_file():
                 raise Refused(f"{path}: missing from the out folder")
+            try:
+                check_image_file(path)  # a Git LFS pointer is named as one
+            except ImageFileError as exc:
+                raise Refused(str(exc)) from None
             found = file_sha256(path)
             if found != self.hashes.get(key):
                 raise Refused(

@@ -28,6 +28,7 @@ from harness.errors import HarnessError
 from harness.files.atomic import write_text_atomically
 from harness.files.out_folder import MARKER
 from harness.results.model import FAILING, check_summary, tally
+from harness.store.orphans import orphan_order
 
 RESULTS = "results.json"
 
@@ -128,7 +129,10 @@ def merge(
     ]
     frames = [f["status"] for s in merged_scenes for f in s["frames"]]
     checks = [c["status"] for s in merged_scenes for c in s["checks"]]
-    exit_code = 1 if any(s["status"] != "pass" for s in merged_scenes) else 0
+    orphans = sorted((o for sh in shards for o in sh.document.get("orphans", ())), key=orphan_order)
+    allowed = all(sh.document.get("orphans_allowed", False) for sh in shards)
+    failed = any(s["status"] != "pass" for s in merged_scenes) or (orphans and not allowed)
+    exit_code = 1 if failed else 0
     provenance = next((s.document["provenance"] for s in shards if s.document["provenance"]), None)
     work = {
         "shard": None,
@@ -146,6 +150,8 @@ def merge(
         "provenance": provenance,
         "scenes": merged_scenes,
         "work": work,
+        "orphans": orphans,
+        "orphans_allowed": allowed,
         "shards": [
             {
                 "folder": str(s.folder),
@@ -250,4 +256,4 @@ def write_merged(document: dict[str, Any], out: Path) -> Path:
 
 
 def summary(document: dict[str, Any]) -> str:
-    return check_summary("merge", document["summary"])
+    return check_summary("merge", document["summary"], orphans=len(document.get("orphans", ())))

@@ -21,7 +21,7 @@ what it did not look at.
 from __future__ import annotations
 
 import shlex
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,6 +55,15 @@ class Orphan:
         return {"path": self.path, "kind": self.kind, "scene": self.scene, "remove": self.remove}
 
 
+KINDS = ("frame", "scene", "variant")
+
+
+def orphan_order(record: Mapping[str, str]) -> tuple[int, str, str]:
+    """The order orphans are told in (an :meth:`Orphan.to_dict` record): frames first, by
+    scene and path, then scene folders, then variants; a merge of shards sorts by it too."""
+    return KINDS.index(record["kind"]), record["scene"], record["path"]
+
+
 @dataclass(frozen=True, kw_only=True)
 class Claims:
     """What a run covered: the frames each of its scenes declares, and whether it looks for
@@ -84,7 +93,7 @@ def find_orphans(store: GoldenStore, claims: Claims, update: UpdateCommand) -> l
                         found.append(
                             Orphan(path=path, kind="variant", scene=scene, remove=f"rm -r {path}")
                         )
-    return found
+    return sorted(found, key=lambda orphan: orphan_order(orphan.to_dict()))
 
 
 def _frame_orphans(

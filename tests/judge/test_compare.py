@@ -69,7 +69,7 @@ def test_one_channel_over_threshold_is_a_differing_pixel() -> None:
     strict = compare(b, a, Tolerance(color_threshold=8))
     assert not strict.passed
     assert strict.metrics.differing_pixels == 1
-    assert "1 pixels differ (> 0)" in strict.reasons[0]
+    assert "1 pixel differs (> 0)" in strict.reasons[0]
     assert compare(b, a, Tolerance(color_threshold=8, max_differing_pixels=1)).passed
     assert compare(edited(a, color={(10, 10): 8}), a, Tolerance(color_threshold=8)).passed
 
@@ -255,3 +255,11 @@ def test_classes_and_metrics_are_their_definitions_on_the_whole_image_bit_for_bi
     assert metrics.coverage_mismatch == int((covered_a != covered_b).sum())
     assert metrics.max_color_error == int(largest.max())
     assert metrics.rms == math.sqrt(float(np.square(signed.astype(np.int64)).sum()) / signed.size)
+
+
+def test_a_count_of_pixels_is_said_as_a_sentence_says_it() -> None:
+    from harness.judge.compare import pixels_differ
+
+    assert pixels_differ(1) == "1 pixel differs"
+    assert pixels_differ(0) == "0 pixels differ"
+    assert pixels_differ(62, "edge") == "62 edge pixels differ"

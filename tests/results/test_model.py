@@ -460,6 +460,7 @@ def test_run_to_json_has_the_schema_header() -> None:
     document = run_to_json(mixed_run("check"))
     assert list(document) == [
         "schema", "command", "exit_code", "summary", "provenance", "scenes", "work", "orphans",
+        "orphans_allowed",
     ]  # fmt: skip
     assert document["schema"] == SCHEMA_VERSION
     assert document["exit_code"] == EXIT_FAILED

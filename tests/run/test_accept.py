@@ -343,3 +343,19 @@ def test_accept_audits_what_it_promotes_as_update_does(
     audit = manifest["frames"]["a040"]["audit"]
     assert set(audit) >= {"coverage", "margin_px", "insensitive"}
     assert audit["coverage"] > 0.02
+
+
+def test_an_evidence_file_that_is_a_git_lfs_pointer_is_named_as_one(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    regressed(project, capsys)
+    pointer = project.out / "tiny" / "a040.actual.png"
+    pointer.write_text(
+        "version https://git-lfs.github.com/spec/v1\noid sha256:" + "0" * 64 + "\nsize 1234\n"
+    )
+    before = project.snapshot()
+    status, out, _ = run(capsys, *accept("tiny/a040", project=project))
+    assert status == 1
+    assert f"REFUSED tiny/a040: {pointer} is a Git LFS pointer, not an image: " in out
+    assert "fetch it with `git lfs pull`" in out
+    assert project.snapshot() == before
