@@ -26,7 +26,10 @@ def turn(name: str, angle: float, axis: tuple[float, float, float] = AXIS) -> Po
 
 
 def scene(frames: list[Frame], checks: list[Check] | None = None) -> Scene:
-    return Scene(name="book", size=(32, 32), frames=frames, checks=checks)
+    """Frames with ``checks`` alone: the default agreement is exempted where checks are listed,
+    so that each test sees only the checks it is about."""
+    exempt = {f.name: "only the checks under test" for f in frames} if checks is not None else {}
+    return Scene(name="book", size=(32, 32), frames=frames, checks=checks, agreement_exempt=exempt)
 
 
 def evaluate(

@@ -233,7 +233,7 @@ def test_update_of_one_frame_with_workers_is_that_of_one_process(
     for name, data in before.items():  # back to the goldens before the update
         (project.golden / name).write_bytes(data)
     assert main(["update", "linked/f3", *project.args("-j", "2")]) == 0
-    progress = "linked: pass, 1 frames, 1 checks\n"  # the workers' progress line (a scene done)
+    progress = "linked: pass, 1 frames, 3 checks\n"  # the workers' progress line (a scene done)
     assert capsys.readouterr().out == progress + serial_out
     changed = {k for k in serial if serial[k] != before.get(k)}
     assert {k for k in project.snapshot() if project.snapshot()[k] != before.get(k)} == changed
