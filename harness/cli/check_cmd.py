@@ -96,7 +96,12 @@ def run(args: argparse.Namespace) -> int:
     )
     with progress_for(suite, args.scenes_selected, args.quiet) as progress:
         result = run_suite(
-            suite, args.scenes_selected, options, on_scene=progress.scene, on_unit=progress.unit
+            suite,
+            args.scenes_selected,
+            options,
+            on_scene=progress.scene,
+            on_unit=progress.unit,
+            on_note=progress.note,
         )
     if process is not None and args.whole_process:  # nothing renders after the run: the
         process.close(wait=False)  # child's exit overlaps what follows; end_process reaps it

@@ -49,6 +49,16 @@ class Progress:
             self.bar.set_postfix_str(task.scene, refresh=False)
             self.bar.update(len(task.frames))
 
+    def note(self, text: str) -> None:
+        """A note of the run's, told as soon as it is known: before any scene's line."""
+        if self.quiet:
+            return
+        line = one_line(f"NOTE    {text}")
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=self.stream, flush=True)
+
     def scene(self, result: SceneResult) -> None:
         if self.quiet or self.bar is not None:
             return

@@ -292,6 +292,7 @@ class RunResult:
     work: WorkRecord | None = None  # what this run was given to do (shards, merge)
     orphans: tuple[Orphan, ...] = ()  # goldens no frame claims, within what the run covered
     orphans_allowed: bool = False  # --allow-orphans: they are noted, and fail nothing
+    notes: tuple[str, ...] = ()  # the run's own, told first (another renderer made the goldens)
 
     @property
     def exit_code(self) -> int:

@@ -36,6 +36,7 @@ from harness.scene.loader import LoadedScene, Suite
 from harness.scene.selection import Selection
 from harness.store.golden import GoldenStore, SceneUpdate
 from harness.store.orphans import Claims, Orphan, find_orphans
+from harness.store.variants import choose
 
 OnScene = Callable[[SceneResult], None]
 OnUnit = Callable[[UnitTask, UnitOutcome], None]
@@ -77,10 +78,13 @@ def run_suite(
     options: RunOptions,
     on_scene: OnScene | None = None,
     on_unit: OnUnit | None = None,
+    on_note: Callable[[str], None] | None = None,
 ) -> RunResult:
     """Run the selected scenes' units (this shard's only).
 
-    ``on_unit`` hears each task come back, ``on_scene`` each scene finish.
+    ``on_unit`` hears each task come back, ``on_scene`` each scene finish, and
+    ``on_note`` the run's notes as soon as they are known: for ``check``, that the
+    goldens of some scenes were made by another renderer, before any scene is done.
     """
     planned = plan(suite, names)
     units = [unit for scene in planned for unit in scene.units]
@@ -108,6 +112,7 @@ def run_suite(
             on_scene(result)
     by_key = {task.key: run for run in runs for task in run.tasks}
     provenance: list[Provenance] = []
+    notes: list[str] = []
 
     def done(task: UnitTask, outcome: UnitOutcome) -> None:
         run = by_key[task.key]
@@ -115,6 +120,11 @@ def run_suite(
             outcome = failed_unit(task, run.loaded.scene, outcome.result.error)
         if outcome.provenance is not None and not provenance:
             provenance.append(outcome.provenance)
+            if options.command == "check":
+                notes.extend(renderer_notes(store, planned, outcome.provenance, options.backend))
+                for note in notes:
+                    if on_note:
+                        on_note(note)
         if on_unit:
             on_unit(task, outcome)
         finished = run.take(task, outcome)
@@ -167,7 +177,26 @@ def run_suite(
         work=work,
         orphans=orphans,
         orphans_allowed=options.allow_orphans,
+        notes=tuple(notes),
     )
+
+
+def renderer_notes(
+    store: GoldenStore, planned: tuple[PlannedScene, ...], run: Provenance, backend: str
+) -> list[str]:
+    """One note per way this run's renderer differs from the one that made the goldens the
+    planned scenes are judged against, naming those scenes."""
+    scenes_by_difference: dict[str, list[str]] = {}
+    for scene in planned:
+        manifest = choose(store, scene.scene, backend).manifest
+        if manifest is not None:
+            differences = "; ".join(run.renderer_differences(manifest.provenance))
+            if differences:
+                scenes_by_difference.setdefault(differences, []).append(scene.scene)
+    return [
+        f"this renderer is not the one that made the goldens of {', '.join(scenes)}: {how}"
+        for how, scenes in scenes_by_difference.items()
+    ]
 
 
 def _claims(

@@ -343,6 +343,13 @@ def test_a_failure_notes_how_this_renderer_differs_from_the_goldens(
     status, out, _ = run(capsys, "check", *project.args("--out", str(project.out)))
     assert status == 1
     assert "NOTE    tiny: goldens were made elsewhere: gl_renderer: 'Some Other Renderer' ->" in out
+    first = out.splitlines()[0]  # said first, before any scene is done
+    assert first.startswith(
+        "NOTE    this renderer is not the one that made the goldens of tiny: "
+        "gl_renderer: 'Some Other Renderer' -> "
+    )
+    status, out, _ = run(capsys, "check", "-j", "2", *project.args("--out", str(project.out)))
+    assert out.splitlines()[0] == first
 
 
 def test_an_interrupted_update_leaves_nothing_behind(
