@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -321,37 +320,23 @@ SCENE = Scene(
 '''
 
 
-def test_a_new_scene_updates_and_the_per_frame_tests_pass(tmp_path: Path) -> None:
-    """A copy of the repository gains a scene; ``update`` writes it; the suite's own
-    per-frame tests (which find the scenes themselves) pass for it."""
-    import shutil
-    import subprocess
-    import sys
+def test_a_new_scene_updates_and_passes_the_suites_own_tests(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """A new scene, written as the README says: ``update`` writes it, ``check`` passes it,
+    and the tests that hold every committed scene (they take a suite and its goldens, not a
+    list of names) hold it as well."""
+    from harness.scene.loader import load_suite
+    from harness.store.golden import GoldenStore
+    from tests.run import test_runner
 
-    from tests.conftest import ROOT
-
-    for part in ("harness", "scenes", "golden", "tests"):
-        shutil.copytree(ROOT / part, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
-    (tmp_path / "scenes" / "tumble.py").write_text(NEW_SCENE)
-    status = main(["update", "tumble", "--scenes", str(tmp_path / "scenes"),
-                   "--golden", str(tmp_path / "golden")])  # fmt: skip
-    assert status == 0
-    per_frame = [
-        "tests/test_golden_suite.py",
-        "tests/scene/test_loader.py::test_project_scenes_all_load",
-        "tests/run/test_runner.py::test_a_tenth_of_a_degree_fails_every_frame",
-        "tests/run/test_runner.py::test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame",
-        "tests/judge/test_audit.py::test_every_committed_frame_is_trusted",
-        "tests/judge/test_audit.py::test_the_project_scenes_raise_no_warnings",
-    ]
-    run = subprocess.run(
-        [sys.executable, "-m", "pytest", "-v", "-p", "no:cacheprovider", *per_frame],
-        cwd=tmp_path,
-        env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tmp_path), "HOME": str(tmp_path)},
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    assert "test_frame_matches_golden_and_representations_agree[tumble/deg340] PASSED" in run.stdout
+    (project.scenes / "tumble.py").write_text(NEW_SCENE)
+    assert main(["update", *project.args()]) == 0
+    assert main(["check", *project.args("--out", str(project.out))]) == 0
+    capsys.readouterr()
+    suite, store = load_suite(project.scenes), GoldenStore(project.golden)
+    assert suite.names == ["tumble"]
+    test_runner.test_a_tenth_of_a_degree_fails_every_frame(suite, store)
+    test_runner.test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(suite, store)
+    test_every_committed_frame_is_trusted(suite, store)
+    test_the_project_scenes_raise_no_warnings(suite)
