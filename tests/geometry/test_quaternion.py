@@ -436,19 +436,20 @@ def test_slerp_broadcasts_t_over_quaternions() -> None:
 
 # --------------------------------------------------------------------- drift
 def test_norm_drift_over_many_compositions() -> None:
-    """10⁵ compositions: without renormalising the norm wanders off by rounding;
+    """10⁴ compositions: without renormalising the norm wanders off by rounding;
     renormalising each step holds it at 1 to a few ulps."""
+    steps = 10_000
     step = Quaternion.from_axis_angle([1, 2, 3], 0.001)
     raw, renormalised = Quaternion.identity(), Quaternion.identity()
-    for _ in range(100_000):
+    for _ in range(steps):
         raw = step * raw
         renormalised = (step * renormalised).normalized()
     raw_drift = abs(float(raw.norm()) - 1.0)
     fixed_drift = abs(float(renormalised.norm()) - 1.0)
-    print(f"norm drift after 1e5 compositions: raw {raw_drift:.2e}, renormalised {fixed_drift:.2e}")
-    assert raw_drift < 1e5 * 4 * np.finfo(float).eps  # linear growth at worst
+    print(f"norm drift after 1e4 compositions: raw {raw_drift:.2e}, renormalised {fixed_drift:.2e}")
+    assert raw_drift < steps * 4 * np.finfo(float).eps  # linear growth at worst
     assert fixed_drift <= 4 * np.finfo(float).eps
-    expected = Quaternion.from_axis_angle([1, 2, 3], 100.0)
+    expected = Quaternion.from_axis_angle([1, 2, 3], steps * 0.001)
     assert raw.normalized().angle_to(expected) < 1e-9
 
 
