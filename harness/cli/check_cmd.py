@@ -65,8 +65,10 @@ def run(args: argparse.Namespace) -> int:
     from harness.run.jobs import worker_count
 
     process = None
-    if worker_count(args.jobs) == 1:  # the render process starts first: it imports
-        from harness.render.backend import select_backend  # pyrender while this one works
+    # The render process starts first: it imports pyrender while this one works (-j 0 may
+    # turn out to be one process: harness.run.jobs).
+    if args.jobs == 0 or worker_count(args.jobs) == 1:
+        from harness.render.backend import select_backend
         from harness.render.render_process import render_process
 
         select_backend(args.backend)

@@ -89,6 +89,13 @@ def run_suite(
     planned = plan(suite, names)
     units = [unit for scene in planned for unit in scene.units]
     chosen = set(u.key for u in (options.shard.select(units) if options.shard else units))
+    renders = sum(
+        len(frame.representations) * loaded.scene.size[0] * loaded.scene.size[1] / 256**2
+        for loaded in _selected(suite, names)
+        for frame in loaded.scene.frames
+    )
+    shards = options.shard.total if options.shard else 1
+    options = replace(options, jobs=worker_count(options.jobs, renders / shards))  # -j 0: resolved
     failures = [f for f in suite.failures if not names or f.name in names]
     if options.shard is not None and options.shard.index != 1:
         failures = []

@@ -1,10 +1,13 @@
-"""Tasks run by spawned worker processes (``-j N``), surviving a worker that dies.
+"""Tasks run by worker processes (``-j N``), surviving a worker that dies.
 
-Workers are *spawned* (a fork()ed child of a process with an llvmpipe
-context hangs) by :class:`concurrent.futures.ProcessPoolExecutor`; each
-selects its OpenGL backend before anything loads OpenGL and keeps one
-renderer for all its tasks.  Outcomes are handed to ``on_done`` as they
-arrive, in completion order; callers put them back in declared order.
+Workers are run by :class:`concurrent.futures.ProcessPoolExecutor` and
+forked from multiprocessing's fork server, which has imported pyrender and
+the worker's code for the backend of the first pool but made no OpenGL
+context (a fork()ed child of a process with an llvmpipe context hangs), so
+no worker pays those imports again.  A pool for another backend spawns its
+workers instead.  Each worker keeps one renderer for all its tasks.
+Outcomes are handed to ``on_done`` as they arrive, in completion order;
+callers put them back in declared order.
 
 When a worker dies (a segfault, or the watchdog of a unit hung in native
 code), the pool is broken and every unfinished task with it.  The tasks that
@@ -17,6 +20,8 @@ the run finishes.
 from __future__ import annotations
 
 import multiprocessing
+import multiprocessing.forkserver
+import os
 import queue
 import time
 from collections import Counter
@@ -34,6 +39,9 @@ OnDone = Callable[[UnitTask, UnitOutcome], None]
 OnFailure = Callable[[UnitTask, str], UnitOutcome]
 
 _STARTED: Any = None  # in a worker: the queue it announces each task's start on
+_FORK_SERVER_BACKEND: str | None = None  # the backend the fork server imported OpenGL for
+#: What a worker imports, imported once by the fork server: no OpenGL context is made.
+PRELOADED = ["pyrender", "harness.run.workers"]
 
 
 def run_in_workers(
@@ -58,9 +66,9 @@ def _pass(
     tasks: list[UnitTask], jobs: int, on_done: OnDone
 ) -> tuple[list[UnitTask], list[UnitTask]]:
     """One pool over ``tasks``; if it breaks: (tasks that had started, tasks that had not)."""
-    context = multiprocessing.get_context("spawn")
-    started = context.Queue()
     backend = tasks[0].backend
+    context = _context(backend)
+    started = context.Queue()
     unfinished = {task.key: task for task in tasks}
     with ProcessPoolExecutor(
         max_workers=min(jobs, len(tasks)),
@@ -89,6 +97,28 @@ def _pass(
             break
     suspects = [t for t in unfinished.values() if t.key in announced]
     return suspects, [t for t in unfinished.values() if t.key not in announced]
+
+
+def _context(backend: str) -> multiprocessing.context.BaseContext:
+    """The fork server's context, the server started for ``backend`` if it is not running;
+    a spawning context for any other backend (OpenGL is loaded once, for one platform)."""
+    global _FORK_SERVER_BACKEND
+    if _FORK_SERVER_BACKEND not in (None, backend):
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    if _FORK_SERVER_BACKEND is None:
+        context.set_forkserver_preload(PRELOADED)
+        saved = os.environ.get("PYOPENGL_PLATFORM")
+        os.environ["PYOPENGL_PLATFORM"] = backend  # the server's environment, as it starts
+        try:
+            multiprocessing.forkserver.ensure_running()
+        finally:
+            if saved is None:
+                del os.environ["PYOPENGL_PLATFORM"]
+            else:
+                os.environ["PYOPENGL_PLATFORM"] = saved
+        _FORK_SERVER_BACKEND = backend
+    return context
 
 
 def _death(task: UnitTask, seconds: float) -> str:
