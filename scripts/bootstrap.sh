@@ -36,9 +36,16 @@ if [ "$profile" = dev ] && ! [ -x /usr/bin/chromium ]; then
 fi
 
 files=(requirements/render-stack.txt requirements/pyrender.txt requirements/cli.txt pyproject.toml)
-[ "$profile" = dev ] && files+=(requirements/dev.txt requirements/go-tools.txt)
+[ "$profile" = dev ] && files+=(requirements/dev.txt requirements/pytest.txt requirements/go-tools.txt)
 stamp="$venv/.bootstrap-$profile-$(cat "${files[@]}" | sha256sum | cut -c1-16)"
-[ -e "$stamp" ] && exit 0
+# Up to date, and its harness is this checkout's (a .venv copied or moved from another
+# checkout would run that one's code).
+installed_from() {  # the checkout whose harness .venv imports (-P: not the one in the cwd)
+  "$venv/bin/python" -P -c 'import harness, os; print(os.path.dirname(os.path.dirname(os.path.realpath(harness.__file__))))' 2>/dev/null
+}
+if [ -e "$stamp" ] && [ "$(installed_from)" = "$(pwd -P)" ]; then
+  exit 0
+fi
 
 [ -x "$venv/bin/python" ] || "$python" -m venv "$venv"
 pip=("$venv/bin/python" -m pip install --quiet --disable-pip-version-check)

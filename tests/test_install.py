@@ -1,9 +1,9 @@
-"""The harness used from another project: the README's two install commands, in a fresh venv.
+"""The harness used from another project: the README's install commands, in a fresh venv.
 
-Slow (it builds the wheel and installs the rendering stack from the package
-index, about half a minute), and run by CI all the same.  Versions are held
-to this repository's pins through ``PIP_CONSTRAINT`` (without PyOpenGL,
-which the second command sets); the commands are the README's, verbatim.
+Slow (it installs the rendering stack from the package index, about half a
+minute), and run by CI all the same.  The commands are the README's, to the
+letter, with ``$HARNESS`` this checkout, and then with a wheel built as the
+README says; nothing else is installed.
 """
 
 from __future__ import annotations
@@ -40,12 +40,6 @@ def run(
 
 
 def test_the_readme_commands_install_a_working_harness_and_plugin(tmp_path: Path) -> None:
-    built = subprocess.run(
-        [sys.executable, "-m", "build", "--wheel", "--outdir", str(tmp_path / "dist"), str(ROOT)],
-        capture_output=True, text=True, check=False, timeout=600,
-    )  # fmt: skip
-    assert built.returncode == 0, built.stdout + built.stderr
-    (wheel,) = (tmp_path / "dist").glob("rotation_harness-*.whl")
     project = tmp_path / "project"
     (project / "scenes").mkdir(parents=True)
     (project / "scenes" / "mine.py").write_text(TINY_SCENE.format(name="mine", angles=[0, 45]))
@@ -54,32 +48,46 @@ def test_the_readme_commands_install_a_working_harness_and_plugin(tmp_path: Path
     )
     venv = project / ".venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
-    constraints = tmp_path / "constraints.txt"
-    pins = (ROOT / "requirements" / "render-stack.txt").read_text().splitlines()
-    pins += (ROOT / "requirements" / "dev.txt").read_text().splitlines()
-    constraints.write_text("\n".join(p for p in pins if not p.startswith("PyOpenGL")) + "\n")
     env = {
         **{k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")},
         "PATH": f"{venv / 'bin'}{os.pathsep}{os.environ['PATH']}",
-        "PIP_CONSTRAINT": str(constraints),
+        "HARNESS": str(ROOT),
     }
-    first, second = readme_commands()
-    installed = run(
-        first.replace("rotation_harness-0.1.0-py3-none-any.whl", str(wheel)), project, env
-    )
-    assert installed.returncode == 0, installed.stderr
-    stopped = run(["harness", "check"], project, env)  # pyrender's PyOpenGL 3.1.0, as pip left it
-    assert stopped.returncode == 2
-    assert stopped.stderr.strip().endswith("run: python -m pip install PyOpenGL==3.1.10")
-    assert len(stopped.stderr.strip().splitlines()) == 1
-    fixed = run(second, project, env)
-    assert fixed.returncode == 0, fixed.stderr
+    for command in readme_commands():
+        installed = run(command, project, env)
+        assert installed.returncode == 0, installed.stderr
+        assert "ERROR" not in installed.stderr  # no dependency resolver complaint
+    frozen = run(["python", "-m", "pip", "freeze"], project, env).stdout.splitlines()
+    pins = [
+        line
+        for name in ("render-stack", "cli", "pytest", "pyrender")
+        for line in (ROOT / "requirements" / f"{name}.txt").read_text().splitlines()
+        if line and not line.startswith("#")
+    ]
+    installed_pins = {line.lower().replace("_", "-") for line in frozen}
+    missing = [pin for pin in pins if pin.lower().replace("_", "-") not in installed_pins]
+    assert missing == [], f"not installed at their pins: {missing}"
     assert run(["harness", "update"], project, env).returncode == 0
     checked = run(["harness", "check"], project, env)
     assert checked.returncode == 0, checked.stdout + checked.stderr
     assert "check: 2 frames: 2 passed" in checked.stdout
-    pytest_pin = next(p for p in pins if p.startswith("pytest=="))
-    assert run(["python", "-m", "pip", "install", "-q", pytest_pin], project, env).returncode == 0
-    tested = run(["python", "-m", "pytest", "-q", "-p", "no:cacheprovider"], project, env)
+    tested = run(["python", "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n2"], project, env)
     assert tested.returncode == 0, tested.stdout
     assert "2 passed" in tested.stdout
+
+
+def test_the_readme_wheel_command_builds_a_wheel_that_installs(tmp_path: Path) -> None:
+    """The wheel the README builds holds the package, its templates and its schemas."""
+    text = (ROOT / "README.md").read_text()
+    wheel_command = re.search(r"`(python -m pip wheel [^`]*)`", text)
+    assert wheel_command is not None
+    env = {**os.environ, "HARNESS": str(ROOT)}
+    built = run(wheel_command[1], tmp_path, env)
+    assert built.returncode == 0, built.stderr
+    (wheel,) = (tmp_path / "dist").glob("rotation_harness-*.whl")
+    import zipfile
+
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "harness/schemas/results.schema.json" in names
+    assert "harness/results/report/templates/report.html.j2" in names
+    assert "harness/pytest_plugin/plugin.py" in names
