@@ -1,5 +1,6 @@
-"""The frame types scene scripts import as ``harness.frames`` (kept for scripts written
-before :mod:`harness.scene` re-exported them); they live in :mod:`harness.scene.frames`."""
+"""The frame kinds as scene scripts import them, ``from harness.frames import Pose`` (the
+README's form); they live in :mod:`harness.scene.frames`, and :mod:`harness.scene`
+re-exports them too."""
 
 from harness.scene.frames import Composed, Difference, DoubleCover, Frame, Interpolated, Pose
 

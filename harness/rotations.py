@@ -1,6 +1,6 @@
-"""The rotation types scene scripts import as ``harness.rotations`` (kept for scripts
-written before :mod:`harness.scene` re-exported them); they live in
-:mod:`harness.geometry.rotations`."""
+"""The rotation inputs as scene scripts import them, ``from harness.rotations import
+AxisAngle`` (the README's form); they live in :mod:`harness.geometry.rotations`, and
+:mod:`harness.scene` re-exports them too."""
 
 from harness.geometry.rotations import AxisAngle, Euler, Rotation
 

@@ -90,11 +90,11 @@ def end_process(status: int) -> NoReturn:
     By then every file the command wrote is closed and every worker process
     joined; the render processes (:mod:`harness.render.render_process`) are ended
     and waited for here, so that their time counts as this process's.  What
-    is left is freeing each object of pyrender, trimesh, scipy
-    and the GL context one by one, and the garbage collector's last passes
-    over them: 0.15–0.25 s a process on this project's machine, which nothing
-    needs.  Under a profiler or a coverage tracer (``python -m cProfile -m
-    harness``) the process exits as usual, so that they write their data.
+    is left is freeing each object of pyrender, trimesh, scipy and the GL
+    context one by one, and the garbage collector's last passes over them,
+    which nothing needs (what that costs: ``docs/performance.md``).  Under a
+    profiler or a coverage tracer (``python -m cProfile -m harness``) the
+    process exits as usual, so that they write their data.
     :func:`main` itself returns (tests and embedding callers keep their
     interpreter).
     """

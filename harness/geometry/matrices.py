@@ -1,13 +1,8 @@
 """Rotation matrices: the second, independent way to pose the cube.
 
 This module never imports :mod:`harness.geometry.quaternion` (a test proves it), so a
-bug in one path cannot hide in the other.  It keeps the conventions written
-at the top of that module: active rotations in a right-handed frame acting on
-column vectors, radians unless ``degrees=True`` (Euler angles default to
-degrees), Euler ``order`` strings listing the fixed axes in the order they are
-applied (``"ZXY"``: R = Ry·Rx·Rz, Unity's), and broadcasting over leading
-shapes: vectors ``(..., 3)``, rotations ``(..., 3, 3)``, transforms
-``(..., 4, 4)``.
+bug in one path cannot hide in the other.  It keeps the conventions stated at
+the top of that module; its matrices act on column vectors.
 """
 
 from __future__ import annotations
@@ -47,7 +42,25 @@ def matrix_from_axis_angle(
 ) -> FloatArray:
     """Rodrigues' formula R = I + sin θ·K + (1 − cos θ)·K², K the cross-product matrix of n.
 
-    ``axis`` ``(..., 3)`` need not be unit; zero length raises.  Returns ``(..., 3, 3)``.
+    Parameters
+    ----------
+    axis : array-like, shape (..., 3)
+        The axis n ``(x, y, z)``, of any non-zero length.
+    angle : array-like, shape (...)
+        θ, in radians unless ``degrees``.
+    degrees : bool, default False
+        Whether ``angle`` is in degrees.
+
+    Returns
+    -------
+    R : array, shape (..., 3, 3)
+        The leading shape is the broadcast of the two.
+
+    Raises
+    ------
+    ValueError
+        If an axis has zero length, an input is not finite, or the shapes do
+        not broadcast.
     """
     n = unit_vectors(axis, "axis")
     theta = radians(angle, "angle", degrees=degrees)
@@ -67,7 +80,28 @@ def matrix_from_euler(
 ) -> FloatArray:
     """Compose three elementary rotations about the fixed axes, applied in ``order``.
 
-    For ``"ZXY"``, R = Ry(y)·Rx(x)·Rz(z).  Returns ``(..., 3, 3)``.
+    For ``"ZXY"``, R = Ry(y)·Rx(x)·Rz(z).
+
+    Parameters
+    ----------
+    x, y, z : array-like, shape (...)
+        The angles about the x, y and z axes, in degrees unless
+        ``degrees=False``; they broadcast against each other.
+    order : str, default "ZXY"
+        Any of the six Tait–Bryan orders, the axes in the order applied
+        (lower case accepted).
+    degrees : bool, default True
+        Whether the angles are in degrees.
+
+    Returns
+    -------
+    R : array, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        If ``order`` is not a Tait–Bryan order, an angle is not finite, or the
+        angles do not broadcast.
     """
     axes = euler_axes(order)
     angles = [radians(a, name, degrees=degrees) for a, name in zip((x, y, z), "xyz", strict=True)]
@@ -79,7 +113,22 @@ def matrix_from_euler(
 
 
 def translation(offset: ArrayLike) -> FloatArray:
-    """The ``(..., 4, 4)`` transform x ↦ x + t for ``offset`` t of shape ``(..., 3)``."""
+    """The homogeneous transform x ↦ x + t.
+
+    Parameters
+    ----------
+    offset : array-like, shape (..., 3)
+        The translation t, ``(x, y, z)``.
+
+    Returns
+    -------
+    transform : array, shape (..., 4, 4)
+
+    Raises
+    ------
+    ValueError
+        If ``offset`` is not finite or not ``(..., 3)``.
+    """
     t = as_floats(offset, "offset", trailing=(3,))
     m = np.zeros((*t.shape[:-1], 4, 4))
     m[..., :, :] = np.eye(4)
@@ -88,7 +137,27 @@ def translation(offset: ArrayLike) -> FloatArray:
 
 
 def rotation_about(rotation: ArrayLike, pivot: ArrayLike) -> FloatArray:
-    """T(r)·R·T(−r): rotate by ``rotation`` about the point ``pivot`` r; shape ``(..., 4, 4)``."""
+    """T(r)·R·T(−r): rotate by ``rotation`` about the point ``pivot`` r.
+
+    Parameters
+    ----------
+    rotation : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotation R; of a ``4×4`` transform only the upper-left ``3×3``
+        block is read.
+    pivot : array-like, shape (..., 3)
+        The point r the rotation leaves in place, ``(x, y, z)``.
+
+    Returns
+    -------
+    transform : array, shape (..., 4, 4)
+        The leading shape is the broadcast of the two.
+
+    Raises
+    ------
+    ValueError
+        If ``rotation`` is not a rotation matrix (to 1e-6), ``pivot`` is not
+        finite or not ``(..., 3)``, or the shapes do not broadcast.
+    """
     r3 = rotation_matrices(rotation, "rotation")
     r = as_floats(pivot, "pivot", trailing=(3,))
     shape = broadcast_shape("rotation and pivot", r3[..., 0, 0], r[..., 0])
@@ -101,13 +170,34 @@ def rotation_about(rotation: ArrayLike, pivot: ArrayLike) -> FloatArray:
 def axis_angle_from_matrix(
     rotation: ArrayLike, *, atol: float = ROTATION_ATOL
 ) -> tuple[FloatArray, FloatArray]:
-    """The matrix logarithm: ``(unit axis (..., 3), angle (...) in [0, π])`` of R.
+    """The matrix logarithm: the axis and angle of R.
 
     The angle is atan2(|v|, (tr R − 1)/2) with v the skew part, accurate over
     the whole range.  Up to 90° the axis is v/|v|; beyond it, the axis is read
     from the symmetric part (R + Rᵀ)/2 − cos θ·I = (1 − cos θ)·n·nᵀ, which
     stays accurate at 180° where v vanishes, with its sign taken from v.  At
     0° the axis is undefined and +x is returned.
+
+    Parameters
+    ----------
+    rotation : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotations R; of a ``4×4`` transform only the upper-left ``3×3``
+        block is read.
+    atol : float, default 1e-6
+        How far from orthonormal with determinant +1 a matrix may be.
+
+    Returns
+    -------
+    axis : array, shape (..., 3)
+        Unit axes.
+    angle : array, shape (...)
+        Angles in radians, in [0, π].
+
+    Raises
+    ------
+    ValueError
+        If ``rotation`` is not finite, of neither shape, or not a rotation
+        within ``atol``.
     """
     r = rotation_matrices(rotation, "rotation", atol=atol)
     v, sin, cos = _skew_sine_cosine(r)
@@ -125,9 +215,27 @@ def axis_angle_from_matrix(
 
 
 def rotation_angle(rotation: ArrayLike, *, atol: float = ROTATION_ATOL) -> FloatArray:
-    """The angle in [0, π] of R, the one :func:`axis_angle_from_matrix` returns, shape ``(...)``.
+    """The angle of R, the one :func:`axis_angle_from_matrix` returns.
 
     For when only the angle is wanted: the axis costs most of the logarithm.
+
+    Parameters
+    ----------
+    rotation : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotations R.
+    atol : float, default 1e-6
+        How far from orthonormal with determinant +1 a matrix may be.
+
+    Returns
+    -------
+    angle : array, shape (...)
+        Radians, in [0, π].
+
+    Raises
+    ------
+    ValueError
+        If ``rotation`` is not finite, of neither shape, or not a rotation
+        within ``atol``.
     """
     r = rotation_matrices(rotation, "rotation", atol=atol)
     if r.ndim == 2:  # one matrix (every check's rotation gap): its entries as floats
@@ -157,7 +265,25 @@ def _skew_sine_cosine(r: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray
 
 
 def matrix_slerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:
-    """R0·exp(t·log(R0ᵀ·R1)): constant-speed interpolation, the matrix twin of slerp."""
+    """R0·exp(t·log(R0ᵀ·R1)): constant-speed interpolation, the matrix twin of slerp.
+
+    Parameters
+    ----------
+    r0, r1 : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotations at t = 0 and t = 1.
+    t : array-like, shape (...)
+        The fractions of the way from ``r0`` to ``r1``.
+
+    Returns
+    -------
+    R : array, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        If ``r0`` or ``r1`` is not a rotation matrix (to 1e-6), ``t`` is not
+        finite, or the shapes do not broadcast.
+    """
     a = rotation_matrices(r0, "r0")
     b = rotation_matrices(r1, "r1")
     tt = as_floats(t, "t")
@@ -167,10 +293,24 @@ def matrix_slerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:
 
 
 def gram_schmidt(matrix: ArrayLike) -> FloatArray:
-    """Orthonormalise the columns of ``(..., 3, 3)`` in order: x, then y, then z.
+    """Orthonormalise the columns of a matrix in order: x, then y, then z.
 
     Each column has the projections on the earlier ones removed and is scaled
-    to unit length.  Raises if the columns are linearly dependent.
+    to unit length.
+
+    Parameters
+    ----------
+    matrix : array-like, shape (..., 3, 3)
+
+    Returns
+    -------
+    orthonormal : array, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        If ``matrix`` is not finite or not ``(..., 3, 3)``, or its columns are
+        linearly dependent.
     """
     m = as_floats(matrix, "matrix", trailing=(3, 3))
     columns: list[FloatArray] = []
@@ -189,7 +329,26 @@ def gram_schmidt(matrix: ArrayLike) -> FloatArray:
 
 
 def matrix_lerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:
-    """Blend the matrices element by element, (1 − t)·R0 + t·R1, then Gram–Schmidt."""
+    """Blend the matrices element by element, (1 − t)·R0 + t·R1, then Gram–Schmidt.
+
+    Parameters
+    ----------
+    r0, r1 : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotations at t = 0 and t = 1.
+    t : array-like, shape (...)
+        The fractions of the way from ``r0`` to ``r1``.
+
+    Returns
+    -------
+    R : array, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        If ``r0`` or ``r1`` is not a rotation matrix (to 1e-6), ``t`` is not
+        finite, or the blend's columns are linearly dependent (see
+        :func:`gram_schmidt`).
+    """
     a = rotation_matrices(r0, "r0")
     b = rotation_matrices(r1, "r1")
     tt = as_floats(t, "t")[..., None, None]
@@ -202,6 +361,24 @@ def basis_slerp(r0: ArrayLike, r1: ArrayLike, t: ArrayLike) -> FloatArray:
     The chapter's "another idea".  Each column travels at constant speed on
     its own great circle, so the result is a rotation but generally not the
     one slerp gives mid-way.
+
+    Parameters
+    ----------
+    r0, r1 : array-like, shape (..., 3, 3) or (..., 4, 4)
+        The rotations at t = 0 and t = 1.
+    t : array-like, shape (...)
+        The fractions of the way from ``r0`` to ``r1``.
+
+    Returns
+    -------
+    R : array, shape (..., 3, 3)
+
+    Raises
+    ------
+    ValueError
+        If ``r0`` or ``r1`` is not a rotation matrix (to 1e-6), ``t`` is not
+        finite, a basis vector turns by 180° (its slerp is undefined), or the
+        blended columns are linearly dependent.
     """
     a = rotation_matrices(r0, "r0")
     b = rotation_matrices(r1, "r1")

@@ -25,6 +25,10 @@ Conventions, stated once and kept by every function in this module:
   default ``"ZXY"`` — Unity's ``Quaternion.Euler(x, y, z)`` — applies z first,
   then x, then y: R = Ry·Rx·Rz.  Angles are always passed and returned as
   ``(x, y, z)``, whatever the order.
+* **Errors.**  A bad input is a ``ValueError`` whose message names the
+  argument: not numbers, not finite, the wrong trailing shape, leading shapes
+  that do not broadcast, a zero axis or quaternion, a matrix that is not a
+  rotation, an unknown ``order``.
 """
 
 from __future__ import annotations
@@ -68,7 +72,24 @@ class Quaternion:
 
     ``Quaternion(w, x, y, z)`` takes four components (scalars or broadcastable
     arrays); ``Quaternion(array)`` takes an array-like of shape ``(..., 4)``.
-    Components must be finite.
+    Components must be finite.  ``q2 * q1`` is the Hamilton product; ``q * s``,
+    ``s * q`` and ``q / s`` scale by real numbers ``s`` of shape ``(...)``; ``+``
+    and ``-`` act component-wise; ``==`` compares the components exactly (for
+    the orientation, see :meth:`same_orientation`).
+
+    Parameters
+    ----------
+    *components : array-like or Quaternion
+        Either one argument: an array-like of shape ``(..., 4)``, ``(w, x, y, z)``,
+        or a :class:`Quaternion` (whose array is shared); or four arguments
+        ``w, x, y, z``, array-likes that broadcast to a common shape ``(...)``.
+
+    Raises
+    ------
+    ValueError
+        If a component is not a finite number, the one array's last axis is not
+        of length 4, the four components do not broadcast, or neither one nor
+        four arguments are given.
     """
 
     __slots__ = ("_q",)
@@ -117,18 +138,22 @@ class Quaternion:
 
     @property
     def w(self) -> FloatArray:
+        """The scalar part, shape ``(...)``."""
         return self._q[..., 0]
 
     @property
     def x(self) -> FloatArray:
+        """The i component, shape ``(...)``."""
         return self._q[..., 1]
 
     @property
     def y(self) -> FloatArray:
+        """The j component, shape ``(...)``."""
         return self._q[..., 2]
 
     @property
     def z(self) -> FloatArray:
+        """The k component, shape ``(...)``."""
         return self._q[..., 3]
 
     @property
@@ -173,7 +198,18 @@ class Quaternion:
 
     @classmethod
     def identity(cls, shape: int | tuple[int, ...] = ()) -> Quaternion:
-        """The identity rotation ``(1, 0, 0, 0)``, repeated over ``shape``."""
+        """The identity rotation ``(1, 0, 0, 0)``, repeated over ``shape``.
+
+        Parameters
+        ----------
+        shape : int or tuple of int, default ()
+            The leading shape; ``()`` for one quaternion.
+
+        Returns
+        -------
+        q : Quaternion, shape ``shape``
+            Every element ``(1, 0, 0, 0)``.
+        """
         leading = (shape,) if isinstance(shape, int) else tuple(shape)
         array = np.zeros((*leading, 4))
         array[..., 0] = 1.0
@@ -211,27 +247,68 @@ class Quaternion:
         return Quaternion._wrap(-self._q)
 
     def conjugate(self) -> Quaternion:
-        """q* = (w, −x, −y, −z)."""
+        """The conjugate q* = (w, −x, −y, −z).
+
+        Returns
+        -------
+        q_star : Quaternion, shape (...)
+            The inverse rotation; for a unit q, q⁻¹ itself.
+        """
         return Quaternion._wrap(self._q * _CONJUGATE)
 
     def norm(self) -> FloatArray:
-        """The modulus |q| = sqrt(w² + x² + y² + z²), shape ``(...)``."""
+        """The modulus |q| = sqrt(w² + x² + y² + z²).
+
+        Returns
+        -------
+        norm : array, shape (...)
+        """
         return np.sqrt(_sum4(self._q * self._q))
 
     def dot(self, other: Quaternion) -> FloatArray:
-        """The 4D dot product w₁w₂ + x₁x₂ + y₁y₂ + z₁z₂, shape ``(...)``."""
+        """The 4D dot product w₁w₂ + x₁x₂ + y₁y₂ + z₁z₂.
+
+        Parameters
+        ----------
+        other : Quaternion, shape broadcastable with this one's
+
+        Returns
+        -------
+        dot : array, shape (...)
+            The broadcast shape of the two.
+        """
         return _sum4(self._q * other._q)
 
     def inverse(self) -> Quaternion:
-        """q⁻¹ = q* / |q|², so that q·q⁻¹ = 1.  Raises for a zero quaternion."""
+        """q⁻¹ = q* / |q|², so that q·q⁻¹ = 1.
+
+        Returns
+        -------
+        inverse : Quaternion, shape (...)
+
+        Raises
+        ------
+        ValueError
+            If any quaternion is zero.
+        """
         squared = _nonzero(self._norm_squared(), "inverse")
         return Quaternion._wrap(self._q * _CONJUGATE / squared[..., None])
 
     def normalized(self) -> Quaternion:
-        """q / |q|.  Raises for a zero quaternion.
+        """q / |q|.
 
         A quaternion already unit to within rounding (|q| − 1 within 4 eps) is
         returned unchanged, so normalising is idempotent and exact on unit input.
+
+        Returns
+        -------
+        unit : Quaternion, shape (...)
+            ``self`` itself when every quaternion is unit already.
+
+        Raises
+        ------
+        ValueError
+            If any quaternion is zero.
         """
         norm = np.sqrt(_nonzero(self._norm_squared(), "normalized"))
         already = np.abs(norm - 1.0) <= 4 * _EPS
@@ -240,7 +317,17 @@ class Quaternion:
         return Quaternion._wrap(np.where(already[..., None], self._q, self._q / norm[..., None]))
 
     def is_unit(self, atol: float = 1e-9) -> FloatArray:
-        """Boolean array: is | |q| − 1 | within ``atol``?"""
+        """Whether each quaternion is unit: | |q| − 1 | within ``atol``.
+
+        Parameters
+        ----------
+        atol : float, default 1e-9
+            Absolute tolerance on |q|.
+
+        Returns
+        -------
+        unit : array of bool, shape (...)
+        """
         return np.asarray(np.abs(self.norm() - 1.0) <= atol)
 
     def _norm_squared(self) -> FloatArray:
@@ -250,23 +337,59 @@ class Quaternion:
 
     # --------------------------------------------------------------- rotation
     def rotate(self, points: ArrayLike) -> FloatArray:
-        """Rotate ``points`` (shape ``(..., 3)``) as p' = q·(0, p)·q⁻¹.
+        """Rotate ``points`` as p' = q·(0, p)·q⁻¹.
 
         The two Hamilton products are written out with the zero scalar of
         (0, p) and of the result folded in; nothing else is simplified.
+
+        Parameters
+        ----------
+        points : array-like, shape (..., 3)
+            Points or vectors, ``(x, y, z)``; the leading shape broadcasts
+            against this quaternion's.
+
+        Returns
+        -------
+        rotated : array, shape (..., 3)
+            The leading shape is the broadcast of the two.
+
+        Raises
+        ------
+        ValueError
+            If ``points`` is not finite or not ``(..., 3)``, the shapes do not
+            broadcast, or a quaternion is zero.
         """
         p = as_floats(points, "points", trailing=(3,))
         leading = broadcast_shape("quaternion and points", self._q[..., 0], p[..., 0])
         return blockwise(_sandwich, leading, 3, self._q, p)
 
     def to_matrix(self) -> FloatArray:
-        """The rotation matrix, shape ``(..., 3, 3)``, acting on column vectors."""
+        """The rotation matrix of each quaternion.
+
+        Returns
+        -------
+        R : array, shape (..., 3, 3)
+            Acting on column vectors: ``R @ p`` is ``self.rotate(p)`` (to rounding).
+
+        Raises
+        ------
+        ValueError
+            If a quaternion is zero.
+        """
         return blockwise(_matrix_entries, self.shape, 9, self._q).reshape(*self.shape, 3, 3)
 
     def basis(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The local ``(right, up, forward)`` axes: the images of +x, +y and +z.
 
-        They are the columns of :meth:`to_matrix`, each of shape ``(..., 3)``.
+        Returns
+        -------
+        right, up, forward : array, shape (..., 3)
+            The columns of :meth:`to_matrix`.
+
+        Raises
+        ------
+        ValueError
+            If a quaternion is zero.
         """
         m = self.to_matrix()
         return m[..., :, 0], m[..., :, 1], m[..., :, 2]
@@ -276,7 +399,28 @@ class Quaternion:
     def from_axis_angle(
         cls, axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False
     ) -> Quaternion:
-        """(cos(θ/2), sin(θ/2)·n) for the unit axis n; the axis need not be unit."""
+        """(cos(θ/2), sin(θ/2)·n): the rotation by θ about the unit axis n.
+
+        Parameters
+        ----------
+        axis : array-like, shape (..., 3)
+            The axis ``(x, y, z)``, of any non-zero length.
+        angle : array-like, shape (...)
+            θ, in radians unless ``degrees``.
+        degrees : bool, default False
+            Whether ``angle`` is in degrees.
+
+        Returns
+        -------
+        q : Quaternion, shape (...)
+            Unit; the leading shape is the broadcast of the two.
+
+        Raises
+        ------
+        ValueError
+            If an axis has zero length, an input is not finite, or the shapes
+            do not broadcast.
+        """
         n = unit_vectors(axis, "axis")
         half = 0.5 * radians(angle, "angle", degrees=degrees)
         shape = broadcast_shape("axis and angle", n[..., 0], half)
@@ -286,10 +430,22 @@ class Quaternion:
         return cls._wrap(q)
 
     def to_axis_angle(self) -> tuple[FloatArray, FloatArray]:
-        """``(unit axis (..., 3), angle (...) in [0, π])`` in radians.
+        """The axis and angle of each rotation.
 
         q and −q give the same answer.  For the identity, whose axis is
         undefined, the axis is +x and the angle 0.
+
+        Returns
+        -------
+        axis : array, shape (..., 3)
+            Unit axes.
+        angle : array, shape (...)
+            Angles in radians, in [0, π].
+
+        Raises
+        ------
+        ValueError
+            If a quaternion is zero.
         """
         q = self.normalized()._q
         q = np.where(q[..., :1] < 0, -q, q)
@@ -302,11 +458,28 @@ class Quaternion:
 
     @classmethod
     def from_matrix(cls, matrix: ArrayLike, *, atol: float = 1e-6) -> Quaternion:
-        """The unit quaternion (w ≥ 0) of a rotation matrix ``(..., 3, 3)`` or ``(..., 4, 4)``.
+        """The unit quaternion (w ≥ 0) of a rotation matrix.
 
         Shepperd's method: of the four expressions for 4w², 4x², 4y², 4z², it
-        takes the largest, so it stays accurate at and near 180°.  Raises if
-        the matrix is not a rotation within ``atol``.
+        takes the largest, so it stays accurate at and near 180°.
+
+        Parameters
+        ----------
+        matrix : array-like, shape (..., 3, 3) or (..., 4, 4)
+            Rotation matrices acting on column vectors; of a ``4×4`` transform
+            only the upper-left ``3×3`` block is read.
+        atol : float, default 1e-6
+            How far from orthonormal with determinant +1 a matrix may be.
+
+        Returns
+        -------
+        q : Quaternion, shape (...)
+
+        Raises
+        ------
+        ValueError
+            If ``matrix`` is not finite, of neither shape, or not a rotation
+            within ``atol`` (a reflection, a scaled or sheared matrix).
         """
         m = rotation_matrices(matrix, "matrix", atol=atol)
         leading = m.shape[:-2]
@@ -325,7 +498,29 @@ class Quaternion:
         """The rotation of Euler angles ``x, y, z`` about the fixed axes, applied in ``order``.
 
         With the default order this is Unity's ``Quaternion.Euler(x, y, z)``:
-        q = q_y · q_x · q_z.  Any of the six Tait–Bryan orders may be given.
+        q = q_y · q_x · q_z.
+
+        Parameters
+        ----------
+        x, y, z : array-like, shape (...)
+            The angles about the x, y and z axes, in degrees unless
+            ``degrees=False``; they broadcast against each other.
+        order : str, default "ZXY"
+            Any of the six Tait–Bryan orders, the axes in the order applied
+            (lower case accepted).
+        degrees : bool, default True
+            Whether the angles are in degrees.
+
+        Returns
+        -------
+        q : Quaternion, shape (...)
+            Unit.
+
+        Raises
+        ------
+        ValueError
+            If ``order`` is not a Tait–Bryan order, an angle is not finite, or
+            the angles do not broadcast.
         """
         axes = euler_axes(order)
         angles = [
@@ -353,6 +548,23 @@ class Quaternion:
         the first-applied angle is returned as 0 and the last-applied angle
         carries the whole rotation.  For Unity's ZXY at x = ±90° that is
         ``(±90, y ∓ z, 0)``: z is 0 and y holds y ∓ z.  Never NaN.
+
+        Parameters
+        ----------
+        order : str, default "ZXY"
+            Any of the six Tait–Bryan orders, the axes in the order applied.
+        degrees : bool, default True
+            Whether to return degrees (else radians).
+
+        Returns
+        -------
+        x, y, z : array, shape (...)
+            The angles about the x, y and z axes, whatever the order.
+
+        Raises
+        ------
+        ValueError
+            If ``order`` is not a Tait–Bryan order, or a quaternion is zero.
         """
         axes = euler_axes(order)
         found = blockwise(lambda q: _euler_angles(_matrix_entries(q), axes), self.shape, 3, self._q)
@@ -363,25 +575,74 @@ class Quaternion:
 
     # ------------------------------------------------------ orientation tests
     def angle_to(self, other: Quaternion) -> FloatArray:
-        """The smallest rotation angle (radians, in [0, π]) taking ``self`` to ``other``.
+        """The smallest rotation angle taking ``self`` to ``other``.
 
         q and −q are one orientation, so the angle from q to −q is 0.
+
+        Parameters
+        ----------
+        other : Quaternion, shape broadcastable with this one's
+
+        Returns
+        -------
+        angle : array, shape (...)
+            Radians, in [0, π].
+
+        Raises
+        ------
+        ValueError
+            If a quaternion of either is zero.
         """
         d = difference(self, other).normalized()._q
         return np.asarray(2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), np.abs(d[..., 0])))
 
     def same_orientation(self, other: Quaternion, atol: float = 1e-9) -> FloatArray:
-        """Boolean array: do ``self`` and ``other`` rotate alike (q ~ −q), within ``atol`` rad?"""
+        """Whether ``self`` and ``other`` rotate alike (q ~ −q), within ``atol``.
+
+        Parameters
+        ----------
+        other : Quaternion, shape broadcastable with this one's
+        atol : float, default 1e-9
+            The largest :meth:`angle_to` that counts as alike, in radians.
+
+        Returns
+        -------
+        same : array of bool, shape (...)
+
+        Raises
+        ------
+        ValueError
+            If a quaternion of either is zero.
+        """
         return np.asarray(self.angle_to(other) <= atol)
 
 
 # ------------------------------------------------------------ module functions
 def rotation_about(q: Quaternion, pivot: ArrayLike) -> FloatArray:
-    """The ``(..., 4, 4)`` homogeneous transform x ↦ q·(x − r)·q⁻¹ + r.
+    """The homogeneous transform x ↦ q·(x − r)·q⁻¹ + r.
 
     This is the chapter's exercise: rotate about an axis through the point
-    ``pivot`` = r (shape ``(..., 3)``).  Written as a matrix, the translation
-    column is r − q·r·q⁻¹, so the pivot is left where it is.
+    ``pivot`` = r.  Written as a matrix, the translation column is
+    r − q·r·q⁻¹, so the pivot is left where it is.
+
+    Parameters
+    ----------
+    q : Quaternion, shape (...)
+        The rotation.
+    pivot : array-like, shape (..., 3)
+        The point r the rotation leaves in place, ``(x, y, z)``.
+
+    Returns
+    -------
+    transform : array, shape (..., 4, 4)
+        Acting on homogeneous column vectors; the leading shape is the
+        broadcast of the two.
+
+    Raises
+    ------
+    ValueError
+        If ``pivot`` is not finite or not ``(..., 3)``, the shapes do not
+        broadcast, or a quaternion is zero.
     """
     r = as_floats(pivot, "pivot", trailing=(3,))
     rotation = q.to_matrix()
@@ -394,8 +655,23 @@ def rotation_about(q: Quaternion, pivot: ArrayLike) -> FloatArray:
 
 
 def difference(a: Quaternion, b: Quaternion) -> Quaternion:
-    """The rotation from orientation ``a`` to orientation ``b``: b·a⁻¹, so that
-    ``difference(a, b) * a == b``."""
+    """The rotation from orientation ``a`` to orientation ``b``: b·a⁻¹.
+
+    Parameters
+    ----------
+    a, b : Quaternion, shapes that broadcast
+        The start and end orientations.
+
+    Returns
+    -------
+    d : Quaternion, shape (...)
+        So that ``d * a == b`` (to rounding).
+
+    Raises
+    ------
+    ValueError
+        If a quaternion of ``a`` is zero.
+    """
     return b * a.inverse()
 
 
@@ -411,6 +687,26 @@ def slerp(a: Quaternion, b: Quaternion, t: ArrayLike, *, shortest: bool = True) 
     exactly.  Near a = b the weights are computed with sinc, which is stable
     down to a = b; when a = −b without ``shortest`` any great circle is a
     shortest one, and the one through a·i is taken.  Never NaN.
+
+    Parameters
+    ----------
+    a, b : Quaternion, shapes that broadcast
+        The orientations at t = 0 and t = 1; any non-zero length.
+    t : array-like, shape (...)
+        The fractions of the way from ``a`` to ``b``.
+    shortest : bool, default True
+        Whether to take the shorter way round (flip ``b`` when a·b < 0).
+
+    Returns
+    -------
+    q : Quaternion, shape (...)
+        Unit; the leading shape is the broadcast of ``a``, ``b`` and ``t``.
+
+    Raises
+    ------
+    ValueError
+        If a quaternion of ``a`` or ``b`` is zero, ``t`` is not finite, or
+        the shapes do not broadcast.
     """
     qa, qb, tt = _interpolation_inputs(a, b, t, shortest=shortest)
     cos_omega = _sum4(qa * qb)[..., None]
@@ -439,6 +735,26 @@ def nlerp(a: Quaternion, b: Quaternion, t: ArrayLike, *, shortest: bool = True) 
     speed: the two agree at t = 0, ½ and 1 only.  Same conventions as
     :func:`slerp`; where the blend passes through zero (a = −b at t = ½
     without ``shortest``) the slerp point is returned instead.  Never NaN.
+
+    Parameters
+    ----------
+    a, b : Quaternion, shapes that broadcast
+        The orientations at t = 0 and t = 1; any non-zero length.
+    t : array-like, shape (...)
+        The fractions of the way from ``a`` to ``b``.
+    shortest : bool, default True
+        Whether to take the shorter way round (flip ``b`` when a·b < 0).
+
+    Returns
+    -------
+    q : Quaternion, shape (...)
+        Unit; the leading shape is the broadcast of ``a``, ``b`` and ``t``.
+
+    Raises
+    ------
+    ValueError
+        If a quaternion of ``a`` or ``b`` is zero, ``t`` is not finite, or
+        the shapes do not broadcast.
     """
     qa, qb, tt = _interpolation_inputs(a, b, t, shortest=shortest)
     blend = (1 - tt) * qa + tt * qb

@@ -1,9 +1,9 @@
 """``check`` and ``update`` of a suite as work units: in this process (``-j 1``) or in workers.
 
-The suite's scenes are split into units (:mod:`harness.run.units`), a shard keeps
-its part of them (:mod:`harness.run.shard`), and the units run as tasks: with
-``-j 1`` one task per scene in this process, through the same code the
-workers run; with ``-j N`` one task per unit in spawned workers
+The suite's scenes are split into units (:mod:`harness.run.units`), a shard
+keeps its part of them (:class:`~harness.results.work.Shard`), and the units
+run as tasks: with ``-j 1`` one task per scene in this process, through the
+same code the workers run; with ``-j N`` one task per unit in spawned workers
 (:mod:`harness.run.parallel`).  Results come back in any order and are put back
 in the scenes' declared order, so ``results.json`` does not depend on ``-j``.
 

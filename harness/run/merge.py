@@ -1,7 +1,7 @@
 """``harness merge``: the out folders of a sharded ``check`` become one run (and, for the
 pytest plugin, the folders of an update its xdist workers split by scene).
 
-Each shard's ``results.json`` records its work (:class:`~harness.run.shard.WorkRecord`):
+Each shard's ``results.json`` records its work (:class:`~harness.results.work.WorkRecord`):
 the whole plan, the units it rendered, the scripts it reported as failing to
 load, a digest of the golden manifests and its output folder.  Merging
 refuses (:class:`MergeError`, exit 2) when the shards planned different
@@ -166,7 +166,7 @@ def merge(
 
 def _only_own_frames(shards: Sequence[ShardRun], plan: list[dict[str, Any]]) -> None:
     """Every frame a shard judged, or compared in a check, is in one of the plan's units
-    that the shard says it ran (a check's frames are in one unit: see units.py)."""
+    that the shard says it ran (a check's frames are in one unit: :mod:`harness.run.units`)."""
     units = {f"{u['scene']}/{u['frames'][0]}": u for scene in plan for u in scene["units"]}
     for shard in shards:
         ran = [units[key] for key in shard.work["units"] if key in units]
@@ -185,7 +185,8 @@ def _only_own_frames(shards: Sequence[ShardRun], plan: list[dict[str, Any]]) -> 
 
 
 def _merge_scene(planned: dict[str, Any], parts: list[dict[str, Any]]) -> dict[str, Any]:
-    """One scene from its shards' parts, in the order one ``check`` gives it (see units.py)."""
+    """One scene from its shards' parts, in the order one ``check`` gives it (see
+    :func:`harness.run.units.reassemble`)."""
     order = {name: index for index, name in enumerate(planned["frames"])}
 
     def due_at(check: dict[str, Any]) -> int:

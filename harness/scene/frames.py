@@ -43,7 +43,22 @@ ORIGIN: Vector = (0.0, 0.0, 0.0)
 
 @dataclass(frozen=True, kw_only=True)
 class Pose:
-    """One rotation about ``pivot``."""
+    """One rotation about ``pivot``.
+
+    Parameters
+    ----------
+    name : str
+        The frame's name, unique in its scene; its golden's file name.
+    rotation : AxisAngle or Euler
+        The rotation.
+    pivot : tuple of float, shape (3,), default (0, 0, 0)
+        The point ``(x, y, z)`` the rotation turns the cube about, in scene units.
+
+    Attributes
+    ----------
+    representations : tuple of str
+        ``("quaternion", "matrix", "euler", "axis_angle")``, primary first.
+    """
 
     name: str
     rotation: Rotation
@@ -51,6 +66,20 @@ class Pose:
     representations: ClassVar[tuple[str, ...]] = ("quaternion", "matrix", "euler", "axis_angle")
 
     def transforms(self) -> dict[str, FloatArray]:
+        """The cube's transform for each representation, each built on its own path.
+
+        Returns
+        -------
+        transforms : dict of str to array, shape (4, 4)
+            One homogeneous transform per name of :attr:`representations`, in
+            that order (the module's table says how each is built).
+
+        Raises
+        ------
+        ValueError
+            If an input is invalid (a zero axis, a number that is not finite,
+            an unknown Euler order).
+        """
         q = self.rotation.quaternion()
         x, y, z = q.to_euler()
         axis, angle = q.to_axis_angle()
@@ -64,12 +93,36 @@ class Pose:
         }
 
     def inputs(self) -> dict[str, Any]:
+        """The frame's inputs as its manifest entry records them
+        (:mod:`harness.scene.recorded` rebuilds a frame from them).
+
+        Returns
+        -------
+        inputs : dict
+            JSON-ready: ``"kind"``, each rotation as its ``describe()`` records
+            it, the other inputs, and ``"pivot"`` as ``[x, y, z]``.
+        """
         return {"kind": "pose", **self.rotation.describe(), "pivot": list(self.pivot)}
 
 
 @dataclass(frozen=True, kw_only=True)
 class DoubleCover:
-    """q and −q: one orientation, two quaternions."""
+    """q and −q: one orientation, two quaternions.
+
+    Parameters
+    ----------
+    name : str
+        The frame's name, unique in its scene; its golden's file name.
+    rotation : AxisAngle or Euler
+        The rotation q.
+    pivot : tuple of float, shape (3,), default (0, 0, 0)
+        The point ``(x, y, z)`` the rotation turns the cube about, in scene units.
+
+    Attributes
+    ----------
+    representations : tuple of str
+        ``("q", "minus_q", "matrix")``, primary first.
+    """
 
     name: str
     rotation: Rotation
@@ -77,6 +130,20 @@ class DoubleCover:
     representations: ClassVar[tuple[str, ...]] = ("q", "minus_q", "matrix")
 
     def transforms(self) -> dict[str, FloatArray]:
+        """The cube's transform for each representation, each built on its own path.
+
+        Returns
+        -------
+        transforms : dict of str to array, shape (4, 4)
+            One homogeneous transform per name of :attr:`representations`, in
+            that order (the module's table says how each is built).
+
+        Raises
+        ------
+        ValueError
+            If an input is invalid (a zero axis, a number that is not finite,
+            an unknown Euler order).
+        """
         q = self.rotation.quaternion()
         return {
             "q": rotation_about(q, self.pivot),
@@ -85,12 +152,38 @@ class DoubleCover:
         }
 
     def inputs(self) -> dict[str, Any]:
+        """The frame's inputs as its manifest entry records them
+        (:mod:`harness.scene.recorded` rebuilds a frame from them).
+
+        Returns
+        -------
+        inputs : dict
+            JSON-ready: ``"kind"``, each rotation as its ``describe()`` records
+            it, the other inputs, and ``"pivot"`` as ``[x, y, z]``.
+        """
         return {"kind": "double_cover", **self.rotation.describe(), "pivot": list(self.pivot)}
 
 
 @dataclass(frozen=True, kw_only=True)
 class Interpolated:
-    """The orientation a fraction ``t`` of the way from ``start`` to ``end``."""
+    """The orientation a fraction ``t`` of the way from ``start`` to ``end``.
+
+    Parameters
+    ----------
+    name : str
+        The frame's name, unique in its scene; its golden's file name.
+    start, end : AxisAngle or Euler
+        The orientations at t = 0 and t = 1.
+    t : float
+        The fraction of the way.
+    pivot : tuple of float, shape (3,), default (0, 0, 0)
+        The point ``(x, y, z)`` the rotation turns the cube about, in scene units.
+
+    Attributes
+    ----------
+    representations : tuple of str
+        ``("slerp", "matrix_slerp", "nlerp", "matrix_lerp", "basis_slerp")``, primary first.
+    """
 
     name: str
     start: Rotation
@@ -106,6 +199,22 @@ class Interpolated:
     )
 
     def transforms(self) -> dict[str, FloatArray]:
+        """The cube's transform for each representation, each built on its own path.
+
+        Returns
+        -------
+        transforms : dict of str to array, shape (4, 4)
+            One homogeneous transform per name of :attr:`representations`, in
+            that order (the module's table says how each is built).
+
+        Raises
+        ------
+        ValueError
+            If an input is invalid (a zero axis, a number that is not finite,
+            an unknown Euler order), or an interpolation is undefined (a basis
+            vector that ``basis_slerp`` turns by 180°, a ``matrix_lerp`` blend
+            whose columns collapse).
+        """
         t = float(as_floats(self.t, "t"))
         a, b = self.start.quaternion(), self.end.quaternion()
         ra, rb = self.start.matrix(), self.end.matrix()
@@ -119,6 +228,15 @@ class Interpolated:
         }
 
     def inputs(self) -> dict[str, Any]:
+        """The frame's inputs as its manifest entry records them
+        (:mod:`harness.scene.recorded` rebuilds a frame from them).
+
+        Returns
+        -------
+        inputs : dict
+            JSON-ready: ``"kind"``, each rotation as its ``describe()`` records
+            it, the other inputs, and ``"pivot"`` as ``[x, y, z]``.
+        """
         return {
             "kind": "interpolated",
             "start": self.start.describe(),
@@ -130,7 +248,24 @@ class Interpolated:
 
 @dataclass(frozen=True, kw_only=True)
 class Composed:
-    """``first``, then ``then``: the product q2·q1 with q1 = first, q2 = then."""
+    """``first``, then ``then``: the product q2·q1 with q1 = first, q2 = then.
+
+    Parameters
+    ----------
+    name : str
+        The frame's name, unique in its scene; its golden's file name.
+    first : AxisAngle or Euler
+        The rotation applied first, q1.
+    then : AxisAngle or Euler
+        The rotation applied after it, q2.
+    pivot : tuple of float, shape (3,), default (0, 0, 0)
+        The point ``(x, y, z)`` the rotation turns the cube about, in scene units.
+
+    Attributes
+    ----------
+    representations : tuple of str
+        ``("product", "sequential", "matrix")``, primary first.
+    """
 
     name: str
     first: Rotation
@@ -139,6 +274,20 @@ class Composed:
     representations: ClassVar[tuple[str, ...]] = ("product", "sequential", "matrix")
 
     def transforms(self) -> dict[str, FloatArray]:
+        """The cube's transform for each representation, each built on its own path.
+
+        Returns
+        -------
+        transforms : dict of str to array, shape (4, 4)
+            One homogeneous transform per name of :attr:`representations`, in
+            that order (the module's table says how each is built).
+
+        Raises
+        ------
+        ValueError
+            If an input is invalid (a zero axis, a number that is not finite,
+            an unknown Euler order).
+        """
         q1, q2 = self.first.quaternion(), self.then.quaternion()
         r1, r2 = self.first.matrix(), self.then.matrix()
         return {
@@ -148,6 +297,15 @@ class Composed:
         }
 
     def inputs(self) -> dict[str, Any]:
+        """The frame's inputs as its manifest entry records them
+        (:mod:`harness.scene.recorded` rebuilds a frame from them).
+
+        Returns
+        -------
+        inputs : dict
+            JSON-ready: ``"kind"``, each rotation as its ``describe()`` records
+            it, the other inputs, and ``"pivot"`` as ``[x, y, z]``.
+        """
         return {
             "kind": "composed",
             "first": self.first.describe(),
@@ -158,7 +316,24 @@ class Composed:
 
 @dataclass(frozen=True, kw_only=True)
 class Difference:
-    """Orientation ``end`` reached directly, and as ``start`` followed by the difference."""
+    """Orientation ``end`` reached directly, and as ``start`` followed by the difference.
+
+    Parameters
+    ----------
+    name : str
+        The frame's name, unique in its scene; its golden's file name.
+    start : AxisAngle or Euler
+        The orientation a, from which the difference b·a⁻¹ turns.
+    end : AxisAngle or Euler
+        The orientation b.
+    pivot : tuple of float, shape (3,), default (0, 0, 0)
+        The point ``(x, y, z)`` the rotation turns the cube about, in scene units.
+
+    Attributes
+    ----------
+    representations : tuple of str
+        ``("direct", "difference", "matrix")``, primary first.
+    """
 
     name: str
     start: Rotation
@@ -167,6 +342,20 @@ class Difference:
     representations: ClassVar[tuple[str, ...]] = ("direct", "difference", "matrix")
 
     def transforms(self) -> dict[str, FloatArray]:
+        """The cube's transform for each representation, each built on its own path.
+
+        Returns
+        -------
+        transforms : dict of str to array, shape (4, 4)
+            One homogeneous transform per name of :attr:`representations`, in
+            that order (the module's table says how each is built).
+
+        Raises
+        ------
+        ValueError
+            If an input is invalid (a zero axis, a number that is not finite,
+            an unknown Euler order).
+        """
         a, b = self.start.quaternion(), self.end.quaternion()
         ra, rb = self.start.matrix(), self.end.matrix()
         about = matrices.rotation_about
@@ -178,6 +367,15 @@ class Difference:
         }
 
     def inputs(self) -> dict[str, Any]:
+        """The frame's inputs as its manifest entry records them
+        (:mod:`harness.scene.recorded` rebuilds a frame from them).
+
+        Returns
+        -------
+        inputs : dict
+            JSON-ready: ``"kind"``, each rotation as its ``describe()`` records
+            it, the other inputs, and ``"pivot"`` as ``[x, y, z]``.
+        """
         return {
             "kind": "difference",
             "start": self.start.describe(),
@@ -186,4 +384,5 @@ class Difference:
         }
 
 
+#: Any frame kind: what a :class:`~harness.scene.scene.Scene` holds.
 Frame = Pose | DoubleCover | Interpolated | Composed | Difference

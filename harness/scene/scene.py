@@ -1,40 +1,11 @@
 """What a scene script declares: its name, frames, tolerance and which images must agree.
 
-A scene script in ``scenes/`` is a short Python file that assigns ``SCENE``::
-
-    from harness.frames import Pose
-    from harness.rotations import AxisAngle
-    from harness.scene import Scene
-
-    SCENE = Scene(
-        name="spin",
-        frames=[Pose(name=f"deg{a:03d}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=a),
-                     pivot=(0.3, -0.2, 0.1)) for a in range(0, 360, 15)],
-    )
-
-Images are named ``"frame"`` (the frame's primary representation) or
-``"frame:representation"``.  A :class:`Check` pairs two images and says what
-is expected of them: :func:`agree` (within the scene's ``agreement``
-tolerance), :func:`differ` (they must not agree), or :func:`measure` (report
-how far apart they are, judge nothing).
-
-**The default agreement is always there.**  Every representation of every
-frame must agree with the frame's primary one
-(:func:`every_representation_agrees`), and a scene's ``checks`` add to that:
-``checks=[differ("a", "b")]`` keeps every agreement and adds one check.  A
-check that names the same two images as a default agreement (in either
-order) replaces that one agreement, and only it: ``measure("t", "t:nlerp")``
-measures the pair instead of requiring it to agree, and listing the
-defaults themselves (``[*every_representation_agrees(frames), ...]``)
-changes nothing.  The default checks come first, in frame order, then the
-scene's own, in the order given.
-
-``exempt`` names frames the audit (:mod:`harness.judge.audit`) lets through,
-each with the reason why.  ``agreement_exempt`` names frames whose
-representations need not agree with their primary one, each with the
-reason why; the scene's ``checks`` still apply to them.  Both are recorded
-in the frame's manifest entry (its ``audit`` record) and shown by ``harness
-list --frames``.
+A scene script in ``scenes/`` assigns a :class:`Scene` to ``SCENE``, importing
+these names from :mod:`harness.scene` (whose docstring shows one).  Images are
+named ``"frame"`` (the frame's primary representation) or
+``"frame:representation"``.  A :class:`Check` pairs two images and says what is
+expected of them (:func:`agree`, :func:`differ`, :func:`measure`); how a scene's
+checks join the default agreements is told at :class:`Scene`.
 """
 
 from __future__ import annotations
@@ -64,6 +35,8 @@ MIN_SIDE, MAX_SIDE = 16, 4096  # pixels; OpenGL guarantees no more, and goldens 
 
 
 class Expect(StrEnum):
+    """What a :class:`Check` expects of its two images."""
+
     AGREE = "agree"
     DIFFER = "differ"
     MEASURE = "measure"
@@ -82,7 +55,18 @@ class ImageRef:
 
 @dataclass(frozen=True)
 class Check:
-    """Two images and what is expected of them."""
+    """Two images and what is expected of them; made by :func:`agree`, :func:`differ`
+    and :func:`measure`.
+
+    Parameters
+    ----------
+    first, second : str
+        The images, each ``"frame"`` (its primary representation) or
+        ``"frame:representation"``; the :class:`Scene` that holds the check
+        looks them up.
+    expect : Expect
+        What is expected of the pair.
+    """
 
     first: str
     second: str
@@ -90,22 +74,69 @@ class Check:
 
 
 def agree(first: str, second: str) -> Check:
-    """``first`` and ``second`` must render alike, within the scene's agreement tolerance."""
+    """``first`` and ``second`` must render alike, within the scene's agreement tolerance.
+
+    Parameters
+    ----------
+    first, second : str
+        The images, each ``"frame"`` or ``"frame:representation"``.
+
+    Returns
+    -------
+    check : Check
+        A :class:`Scene` whose frames do not have these images raises
+        :class:`~harness.errors.SceneError`.
+    """
     return Check(first, second, Expect.AGREE)
 
 
 def differ(first: str, second: str) -> Check:
-    """``first`` and ``second`` must not render alike."""
+    """``first`` and ``second`` must not render alike (within the agreement tolerance).
+
+    Parameters
+    ----------
+    first, second : str
+        The images, each ``"frame"`` or ``"frame:representation"``.
+
+    Returns
+    -------
+    check : Check
+        A :class:`Scene` whose frames do not have these images raises
+        :class:`~harness.errors.SceneError`.
+    """
     return Check(first, second, Expect.DIFFER)
 
 
 def measure(first: str, second: str) -> Check:
-    """Report how far ``first`` and ``second`` are apart; no verdict."""
+    """Report how far ``first`` and ``second`` are apart; no verdict.
+
+    Parameters
+    ----------
+    first, second : str
+        The images, each ``"frame"`` or ``"frame:representation"``.
+
+    Returns
+    -------
+    check : Check
+        A :class:`Scene` whose frames do not have these images raises
+        :class:`~harness.errors.SceneError`.
+    """
     return Check(first, second, Expect.MEASURE)
 
 
 def every_representation_agrees(frames: Iterable[Frame]) -> list[Check]:
-    """The default checks: each representation of each frame agrees with its primary one."""
+    """The default checks: each representation of each frame agrees with its primary one.
+
+    Parameters
+    ----------
+    frames : iterable of Frame
+
+    Returns
+    -------
+    checks : list of Check
+        ``agree("f", "f:r")`` for each frame ``f``, in order, and each of its
+        representations ``r`` after the primary one, in order.
+    """
     return [
         agree(frame.name, f"{frame.name}:{representation}")
         for frame in frames
@@ -128,7 +159,64 @@ class ResolvedCheck:
 
 @dataclass(frozen=True, kw_only=True)
 class Scene:
-    """A named set of frames, how strictly they are judged, and what must agree."""
+    """A named set of frames, how strictly they are judged, and what must agree.
+
+    Parameters
+    ----------
+    name : str
+        The scene's name, also its folder under ``golden/``
+        (:func:`~harness.scene.names.check_name` says which names are allowed).
+    frames : sequence of Frame
+        At least one; each frame's name is unique in the scene.
+    tolerance : Tolerance, default Tolerance()
+        How far a frame's primary image may be from its golden.
+    agreement : Tolerance or None, default None
+        How far two images of an :func:`agree` or :func:`differ` check may be
+        apart and still agree; ``None``: ``tolerance``.
+    checks : sequence of Check or None, default None
+        The scene's own checks, added to the default agreements (see Notes).
+    size : tuple of int, default (256, 256)
+        ``(width, height)`` in pixels, each from 16 to 4096.
+    description : str, default ""
+        Free text; ``harness list`` shows its first line, and the scene's
+        results record it.
+    exempt : mapping of str to str, default {}
+        Frames the audit (:mod:`harness.judge.audit`) lets through, each with
+        the reason why.
+    agreement_exempt : mapping of str to str, default {}
+        Frames whose representations need not agree with their primary one,
+        each with the reason why; the scene's ``checks`` still apply to them.
+
+    Attributes
+    ----------
+    checks : tuple of Check
+        After construction, every check the scene evaluates: the default
+        agreements left, then the scene's own.
+
+    Raises
+    ------
+    SceneError
+        If a scene or frame name is not allowed, there are no frames, a frame
+        name is declared twice, ``size`` is out of range, an exemption names
+        an unknown frame or gives no reason, or a check names an image that
+        no frame has.
+
+    Notes
+    -----
+    **The default agreement is always there.**  Every representation of every
+    frame must agree with the frame's primary one
+    (:func:`every_representation_agrees`), and a scene's ``checks`` add to that:
+    ``checks=[differ("a", "b")]`` keeps every agreement and adds one check.  A
+    check that names the same two images as a default agreement (in either
+    order) replaces that one agreement, and only it: ``measure("t", "t:nlerp")``
+    measures the pair instead of requiring it to agree, and listing the
+    defaults themselves (``[*every_representation_agrees(frames), ...]``)
+    changes nothing.  The default checks come first, in frame order, then the
+    scene's own, in the order given.
+
+    ``exempt`` and ``agreement_exempt`` are recorded in the frame's manifest
+    entry (its ``audit`` record) and shown by ``harness list --frames``.
+    """
 
     name: str
     frames: Sequence[Frame]
@@ -188,10 +276,25 @@ class Scene:
 
     @property
     def agreement_tolerance(self) -> Tolerance:
+        """``agreement``, or else ``tolerance``: what :func:`agree` and :func:`differ` use."""
         return self.agreement if self.agreement is not None else self.tolerance
 
     def frame(self, name: str) -> Frame:
-        """The frame called ``name`` (a lookup, not a search: scenes may hold thousands)."""
+        """The frame called ``name`` (a lookup, not a search: scenes may hold thousands).
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        frame : Frame
+
+        Raises
+        ------
+        KeyError
+            If the scene has no frame called ``name``.
+        """
         return self._by_name[name]
 
     def _reasons(self, argument: str, given: object, frames: set[str]) -> dict[str, str]:
