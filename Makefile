@@ -3,7 +3,7 @@
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: check update test lint bench
+.PHONY: check update test test-fast lint bench
 
 check:
 	@bash scripts/bootstrap.sh runtime
@@ -20,7 +20,12 @@ test:
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 	$(BIN)/actionlint .github/workflows/render-regression.yml
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
+
+# The tests that take seconds, not the slow ones (pytest -m slow): for the edit-test loop.
+test-fast:
+	@bash scripts/bootstrap.sh dev
+	$(BIN)/python -m pytest -n auto -m "not slow"
 
 bench:
 	@bash scripts/bootstrap.sh dev
