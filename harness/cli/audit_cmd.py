@@ -8,7 +8,11 @@ gets a REFUSED line, each frame the scene exempts an EXEMPT line, and each
 frame with perturbations that no render could show (a pivot shift along the
 rotation axis, say; they are not rendered) a NOTE line naming them. With
 --golden, a NOTE also names each golden whose manifest records no audit, or
-another one. Exit status 1 when a frame would be refused.
+another one. A POSE line per scene gives the worst agreement of the pose read
+back from its frames' pixels with the pose their transforms describe: the
+rotation's (or, with one face in view, its normal's) angle, and the centre's
+distance from what the frame confines it to. Exit status 1 when a frame would
+be refused.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.results.oneline import one_line
 
 if TYPE_CHECKING:
-    from harness.judge.audit import FrameAudit
+    from harness.judge.audit import FrameAudit, PoseCheck
     from harness.store.golden import Manifest
 
 
@@ -72,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         manifest, unreadable = _manifest(args, scene.name)
         if unreadable:
             say("NOTE   ", f"{scene.name}: {unreadable}")
+        poses: dict[str, PoseCheck] = {}
         for rendered in render_frames(scene, renderer):
             if rendered.error:
                 say("ERROR  ", rendered.error)
@@ -83,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
                 renderer,
             )  # fmt: skip
             label = f"{scene.name}/{audit.frame}"
+            if audit.pose is not None:
+                poses[audit.frame] = audit.pose
             if audit.refused:
                 refused += 1
                 say("REFUSED", f"{label}  {audit.refusal()}")
@@ -97,13 +104,15 @@ def run(args: argparse.Namespace) -> int:
             recorded = _recorded_note(manifest, audit, invocation(args).command("update", label))
             if recorded:
                 say("NOTE   ", f"{label}  {recorded}")
+        if poses:
+            say("POSE   ", f"{scene.name}: {worst_agreement(poses)}")
     shifts = "has pivot shifts" if invisible == 1 else "have pivot shifts"
     print(
         f"audit: {frames(trusted)} trusted, {exempt} exempt, {refused} refused; "
         f"{frames(invisible)} {shifts} that no render could show (the NOTE lines; not "
         f"rendered); every frame must stay {MARGIN_PX}px inside the edges, cover "
-        f"{MIN_COVERAGE:.0%} of the image, and fail turns of {TURN_DEG}° and pivot shifts "
-        f"of {SHIFT}"
+        f"{MIN_COVERAGE:.0%} of the image, fail turns of {TURN_DEG}° and pivot shifts "
+        f"of {SHIFT}, and show the pose its transform describes (the POSE lines)"
     )
     return EXIT_FAILED if refused else EXIT_OK
 
@@ -114,6 +123,38 @@ def frames(count: int) -> str:
 
 def say(tag: str, text: str) -> None:
     print(f"{tag} {one_line(text)}")
+
+
+def worst_agreement(poses: dict[str, PoseCheck]) -> str:
+    """``read back within 0.00011° (inside_045) and 1.7e-06 (outside_120) of the poses
+    the transforms describe (allowed 0.001° and 0.0001); 31 frames show 3 faces, 17
+    show 2``: a scene's worst rotation and centre, and how much its frames show."""
+    angles = {
+        f: p.agreement.angle_deg for f, p in poses.items() if p.agreement.angle_deg is not None
+    }
+    centres = {
+        f: p.agreement.centre_error
+        for f, p in poses.items()
+        if p.agreement.centre_error is not None
+    }
+    if not angles or not centres:
+        return "no frame shows the cube"
+    angle_frame = max(angles, key=lambda f: angles[f])
+    centre_frame = max(centres, key=lambda f: centres[f])
+    tolerances = {(p.tolerance.rotation_deg, p.tolerance.centre) for p in poses.values()}
+    allowed = " or ".join(f"{r:g}° and {c:g}" for r, c in sorted(tolerances))
+    shown: dict[int, int] = {}
+    for pose in poses.values():
+        shown[len(pose.agreement.faces)] = shown.get(len(pose.agreement.faces), 0) + 1
+    faces = ", ".join(
+        f"{frames(count)} show{'s' if count == 1 else ''} {n} face{'s' if n != 1 else ''}"
+        for n, count in sorted(shown.items(), reverse=True)
+    )
+    return (
+        f"read back within {angles[angle_frame]:.2g}° ({angle_frame}) and "
+        f"{centres[centre_frame]:.2g} ({centre_frame}) of the poses the transforms describe "
+        f"(allowed {allowed}); {faces}"
+    )
 
 
 def invisible_text(audit: FrameAudit) -> str:

@@ -11,7 +11,19 @@ audit`` runs the same audit without writing anything.  A frame passes when
 * **it is sensitive**: the frame re-rendered with the cube turned by
   :data:`TURN_DEG` about each world axis through the pivot, and with the
   pivot moved by :data:`SHIFT` along each world axis, fails the scene's own
-  tolerance against the frame as rendered: six perturbations, six failures.
+  tolerance against the frame as rendered: six perturbations, six failures;
+* **it shows its pose**: the pose read back from the frame's render
+  (:func:`~harness.judge.pose.read_pose`, from its colour and depth alone)
+  matches the pose its transform describes, within the backend's
+  :data:`~harness.judge.pose.AGREEMENT` (OSMesa: the rotation within 0.001°,
+  the centre within 1e-4), in what the frame determines: with two faces in
+  view the centre need only lie on the segment of their shared edge that
+  their pixels allow, with one face only its normal and its plane are
+  checked (:class:`~harness.judge.pose.Agreement`).  The rotation read back
+  comes from neither math path, so this catches a convention error they
+  share (in the stage, the camera, or a conversion both use), which "all
+  representations agree" cannot see.  A backend that does not draw the
+  stage's camera view (a test's fake renderer) is not read.
 
 A moved pivot turns ``x ↦ R(x − r) + r`` into ``x ↦ R(x − r − δ) + r + δ``:
 the cube moves by ``(I − R)·δ``, which is zero when ``R`` is the identity or
@@ -20,7 +32,8 @@ construction*: it is not rendered, and its reason is recorded in the manifest
 (``harness list --frames`` shows it).  The marker stays at the declared
 pivot: the regression modelled is a wrong pivot in the maths, not on stage.
 
-A frame that is clipped, too small or unexpectedly insensitive makes
+A frame that is clipped, too small, unexpectedly insensitive or shows
+another pose than its transform's makes
 ``update`` refuse its scene, unless the scene exempts it by name with a
 reason (``Scene(..., exempt={"frame": "why"})``).  :func:`scene_warnings`
 flags inputs that look like mistakes; they never refuse anything.
@@ -28,14 +41,17 @@ flags inputs that look like mistakes; they never refuse anything.
 The frame's audit record in the manifest (:meth:`FrameAudit.to_manifest`)
 also carries the scene's reasons for the frame: its ``exempt`` one (with the
 problems it excuses) and its ``agreement_exempt`` one (its representations
-need not agree with its primary one; see :mod:`harness.scene.scene`).
+need not agree with its primary one; see :mod:`harness.scene.scene`).  The
+pose check's figures are not recorded: they are the last bits of a fit,
+which would churn the manifest's bytes from one machine to the next;
+``harness audit`` prints each scene's worst.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -48,12 +64,16 @@ from harness.render.renderer import CUBE, Renderer
 from harness.scene.frames import Frame, Interpolated
 from harness.scene.scene import Scene
 
+if TYPE_CHECKING:  # the pose is read where a frame is audited: a check never imports it
+    from harness.judge.pose import Agreement, CubePose, PoseTolerance, ReadPose
+
 __all__ = [
     "MARGIN_PX",
     "MIN_COVERAGE",
     "SHIFT",
     "TURN_DEG",
     "FrameAudit",
+    "PoseCheck",
     "Sensitivity",
     "audit_frame",
     "perturbations",
@@ -86,6 +106,29 @@ class Sensitivity:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PoseCheck:
+    """The pose read back from a frame's render against the pose its transform describes,
+    each in words (``shown``, ``described``) for the refusal that names them."""
+
+    agreement: Agreement
+    tolerance: PoseTolerance
+    shown: str
+    described: str
+
+    @property
+    def agrees(self) -> bool:
+        return self.agreement.within(self.tolerance)
+
+    def problem(self) -> str:
+        """``pose: the render shows …, its transform describes … (rotation off by …)``."""
+        return (
+            f"pose: the render shows {self.shown}, its transform describes {self.described} "
+            f"({_off_by(self.agreement, self.tolerance)}): a convention error the math "
+            "paths share?"
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
 class FrameAudit:
     """Everything the audit found about one frame."""
 
@@ -97,6 +140,7 @@ class FrameAudit:
     exempt: str = ""
     agreement_exempt: str = ""  # why the frame's representations need not agree
     near_edges: tuple[str, ...] = ()  # the image edges closer to the cube than MARGIN_PX
+    pose: PoseCheck | None = None  # None where the backend's frames are not read (a fake's)
 
     @property
     def problems(self) -> tuple[str, ...]:
@@ -113,6 +157,8 @@ class FrameAudit:
         ]
         if missed:
             found.append(f"insensitive to {', '.join(missed)} (its own tolerance passes them)")
+        if self.pose is not None and not self.pose.agrees:
+            found.append(self.pose.problem())
         return tuple(found)
 
     @property
@@ -189,7 +235,8 @@ def audit_frame(
 ) -> FrameAudit:
     """Audit a frame whose primary image ``image`` was rendered from ``transform``.
 
-    Costs one segmentation render and one render per perturbation that can be seen.
+    Costs one segmentation render, one render per perturbation that can be seen, and
+    reading the pose back from ``image`` (a few milliseconds at 256²).
     """
     mask = renderer.segment(transform, frame.pivot, scene.size) == CUBE
     sensitivity = []
@@ -212,7 +259,95 @@ def audit_frame(
         exempt=scene.exempt.get(frame.name, ""),
         agreement_exempt=scene.agreement_exempt.get(frame.name, ""),
         near_edges=near_edges,
+        pose=pose_check(image, transform, renderer.backend),
     )
+
+
+def pose_check(image: RenderedImage, transform: FloatArray, backend: str) -> PoseCheck | None:
+    """The pose ``image`` shows against the one ``transform`` describes, by ``backend``'s
+    tolerance (:data:`~harness.judge.pose.AGREEMENT`); ``None`` for a backend not named there."""
+    from harness.judge.pose import AGREEMENT, agreement, cube_pose, read_pose
+
+    tolerance = AGREEMENT.get(backend)
+    if tolerance is None:
+        return None
+    read, known = read_pose(image.color, image.depth), cube_pose(transform)
+    found = agreement(read, known)
+    return PoseCheck(
+        agreement=found,
+        tolerance=tolerance,
+        shown=_shown(read),
+        described=_described(known, read),
+    )
+
+
+def _off_by(found: Agreement, tolerance: PoseTolerance) -> str:
+    """``rotation off by 80.0000° (allowed 0.001°), centre off by 2.1e-06 (allowed 0.0001)``."""
+    what = "rotation" if found.rotation_read == "rotation" else "face normal"
+    parts = []
+    if found.angle_deg is not None:
+        parts.append(f"{what} off by {found.angle_deg:.4f}° (allowed {tolerance.rotation_deg:g}°)")
+    if found.centre_error is not None:
+        parts.append(f"centre off by {found.centre_error:.2g} (allowed {tolerance.centre:g})")
+    return ", ".join(parts)
+
+
+def _shown(read: ReadPose) -> str:
+    """The pose a frame shows, in what it determines: ``the cube turned 40.0000° about
+    (0.4364, 0.8729, 0.2182), centred at (0.1000, 0.0000, −0.2000)``."""
+    if not read.faces:
+        return "no face of the cube"
+    if read.rotation is not None:
+        turned = _turned(read.rotation.to_axis_angle())
+    else:
+        (face,) = read.faces
+        turned = f"its {face.name} face facing {_vector(face.normal)} (the turn about it not shown)"
+    if read.edge_segment is not None:
+        start, end = read.edge_segment
+        centred = f"centred on {_vector(start)}–{_vector(end)}"
+    elif read.centre is not None:
+        centred = f"centred at {_vector(read.centre)}"
+    else:
+        faces = " and ".join(face.name for face in read.faces)
+        normals = "normals" if len(read.faces) > 1 else "normal"
+        centred = f"its centre seen only along the {normals} of its {faces} face"
+        centred += "s" if len(read.faces) > 1 else ""
+    return f"the cube {turned}, {centred}" if read.rotation is not None else f"{turned}, {centred}"
+
+
+def _described(known: CubePose, read: ReadPose) -> str:
+    """The pose a transform describes, in the same words as :func:`_shown`."""
+    words = f"the cube {_turned(known.rotation.to_axis_angle())}"
+    if read.rotation is None and len(read.faces) == 1:
+        (face,) = read.faces
+        normal = known.rotation.rotate(_model_normal(face.name))
+        words += f", its {face.name} face facing {_vector(np.asarray(normal))}"
+    return f"{words}, centred at {_vector(known.centre)}"
+
+
+def _turned(axis_angle: tuple[FloatArray, FloatArray]) -> str:
+    axis, radians = axis_angle
+    degrees = math.degrees(float(radians))
+    return "not turned" if degrees == 0 else f"turned {degrees:.4f}° about {_vector(axis)}"
+
+
+def _model_normal(face: str) -> FloatArray:
+    """``"-y"`` → ``(0, −1, 0)``."""
+    normal = np.zeros(3)
+    normal["xyz".index(face[1])] = 1.0 if face[0] == "+" else -1.0
+    return normal
+
+
+def _vector(values: FloatArray) -> str:
+    """``(0.4364, −0.8729, 0.0000)``: four decimals, a minus sign, no negative zero."""
+    return "(" + ", ".join(_number(float(v)) for v in values) + ")"
+
+
+def _number(value: float) -> str:
+    text = f"{value:.4f}"
+    if not text.startswith("-"):
+        return text
+    return "−" + text[1:] if text.strip("-0.") else text[1:]
 
 
 def _margin(mask: np.ndarray) -> tuple[int, tuple[str, ...]]:

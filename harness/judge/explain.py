@@ -1,4 +1,5 @@
-"""Why a frame failed: which inputs changed since its golden, and which object moved.
+"""Why a frame failed: which inputs changed since its golden, which object moved, and the
+turn and shift that separate the render's pose from the golden's.
 
 Computed only for a frame that failed (the passing path costs nothing), and
 said in the same words everywhere: :meth:`Explanation.text` is the CLI line's
@@ -13,25 +14,42 @@ list of exactly three numbers, a 3-vector, whose items are ``.x``, ``.y``,
 side only shows ``absent`` on the other.
 
 **What moved.**  See :func:`moved_objects`.
+
+**The pose.**  Where both the render and the golden show enough of the cube
+for their rotations to be read back (two faces or more,
+:func:`~harness.judge.pose.read_pose`), the difference of their poses
+(q_actual · q_golden⁻¹, by the project's quaternion module) is stated: its
+angle, its axis where the angle is large enough to have one
+(:data:`~harness.judge.pose.AXIS_MIN_DEG`), and the centre's move where both
+centres are known (:class:`PoseChange`).  When the render shows the pose of
+another frame's golden of the same scene (the poses its recorded inputs
+describe, within the audit's tolerance), it says which: an off-by-one in a
+sequence.  When the inputs are unchanged and the poses differ, the code is
+to blame, not the renderer: a renderer does not move the cube.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, replace
 from enum import StrEnum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from harness.geometry.types import FloatArray
 from harness.judge.compare import classify
 from harness.render.image import RenderedImage
 from harness.render.renderer import CUBE, MARKER, Labels, Renderer
+from harness.scene.frames import Frame
 from harness.scene.recorded import NotRebuildable, frame_from_inputs
 from harness.scene.tolerance import Tolerance
+
+if TYPE_CHECKING:  # read where a frame fails: a passing check never imports it
+    from harness.judge.pose import PoseTolerance, ReadPose
 
 ABSENT = "absent"
 
@@ -60,6 +78,131 @@ class InputChange:
         return {"path": self.path, "recorded": self.recorded, "current": self.current}
 
 
+Vector3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True, kw_only=True)
+class PoseChange:
+    """The turn and the shift from the golden's pose to the render's, both read back from
+    their pixels.
+
+    ``angle_deg`` is the angle of q_actual · q_golden⁻¹ and ``axis`` its unit
+    world axis, ``None`` below :data:`~harness.judge.pose.AXIS_MIN_DEG`;
+    ``centre_offset`` is actual − golden (world, scene units), ``None`` where
+    either image leaves its centre unknown along an edge, and ``offset_bound``
+    bounds the error two-face views add to it.  ``tolerance`` is the audit's:
+    within it, the render shows the golden's pose (:attr:`same_pose`); beyond
+    it, a pose difference is found (:attr:`differs`).
+    ``matches_frame`` names another frame of the scene (``"spin/inside_030"``)
+    whose golden's pose the render shows, "" where none does.
+    """
+
+    angle_deg: float
+    axis: Vector3 | None
+    centre_offset: Vector3 | None
+    offset_bound: float
+    tolerance: PoseTolerance
+    matches_frame: str = ""
+
+    @property
+    def turned(self) -> bool:
+        """Turned by more than the audit allows."""
+        return self.angle_deg > self.tolerance.rotation_deg
+
+    @property
+    def moved(self) -> bool:
+        """Its centre moved by more than the audit allows (and the two-face views' bound)."""
+        if self.centre_offset is None:
+            return False
+        return math.hypot(*self.centre_offset) > self.tolerance.centre + self.offset_bound
+
+    @property
+    def differs(self) -> bool:
+        """A pose difference is found: turned or moved beyond the audit's tolerance."""
+        return self.turned or self.moved
+
+    @property
+    def same_pose(self) -> bool:
+        """The golden's pose, within the audit's tolerance: orientation and centre both."""
+        return not self.turned and self._centre() == "unmoved"
+
+    def text(self) -> str:
+        """``the render shows the cube turned 0.50° about (0.30, −0.80, 0.52) and its centre
+        moved by (0.003, 0.000, −0.004) from the golden's pose``, and whose pose it shows."""
+        rotation, centre = f"{self.tolerance.rotation_deg:g}°", f"{self.tolerance.centre:g}"
+        if self.same_pose:
+            return (
+                f"the render shows the cube in the golden's pose (within {rotation} and {centre})"
+            )
+        moved = self._centre()
+        if self.turned:
+            about = _vector(self.axis, 2) if self.axis else "an axis that cannot be told,"
+            text = f"the render shows the cube turned {_degrees(self.angle_deg)} about {about}"
+            if moved == "unmoved":
+                text += f" from the golden's pose, its centre unmoved (within {centre})"
+            elif moved:
+                text += f" and its centre {moved} from the golden's pose"
+            else:
+                text += " from the golden's pose"
+        elif moved:
+            text = (
+                f"the render shows the cube's centre {moved} from the golden's pose, "
+                f"its orientation the golden's (within {rotation})"
+            )
+        else:
+            text = f"the render shows the cube in the golden's orientation (within {rotation})"
+        if not moved:
+            text += "; its centre cannot be compared"
+        if self.matches_frame:
+            text += f"; it shows the pose of {self.matches_frame}'s golden"
+        return text
+
+    def _centre(self) -> str:
+        """``"unmoved"``, ``"moved by (0.003, 0.000, −0.004)"`` (with ``±`` the bound where two-face
+        views leave more than the tolerance), or ``""`` where it cannot be compared."""
+        if self.centre_offset is None:
+            return ""
+        if math.hypot(*self.centre_offset) <= self.tolerance.centre:
+            return "unmoved"
+        moved = f"moved by {_vector(self.centre_offset, _decimals(self))}"
+        if self.offset_bound > self.tolerance.centre:
+            moved += f" (±{self.offset_bound:.1g} along an edge)"
+        return moved
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "angle_deg": self.angle_deg,
+            "axis": None if self.axis is None else list(self.axis),
+            "centre_offset": None if self.centre_offset is None else list(self.centre_offset),
+            "offset_bound": self.offset_bound,
+            "same_pose": self.same_pose,
+            "matches_frame": self.matches_frame or None,
+        }
+
+
+def _degrees(angle: float) -> str:
+    """``0.50°``, ``12.00°``; below a tenth of a degree two significant digits (``0.0042°``)."""
+    return f"{angle:.2f}°" if angle >= 0.1 else f"{angle:.2g}°"
+
+
+def _decimals(change: PoseChange) -> int:
+    """Decimals enough for the centre's largest move to show a significant digit: three
+    (``0.003``) unless the move is smaller (``0.0005``), six at most."""
+    assert change.centre_offset is not None
+    largest = max(abs(v) for v in change.centre_offset)
+    return max(3, min(6, -math.floor(math.log10(largest)))) if largest > 0 else 3
+
+
+def _vector(values: Vector3, decimals: int) -> str:
+    """``(0.30, −0.80, 0.52)``: a minus sign, no negative zero."""
+    shown = []
+    for value in values:
+        text = f"{value:.{decimals}f}"
+        negative = text.startswith("-") and text.strip("-0.")
+        shown.append("−" + text[1:] if negative else text.lstrip("-"))
+    return "(" + ", ".join(shown) + ")"
+
+
 @dataclass(frozen=True, kw_only=True)
 class Explanation:
     """What changed for a failing frame: its inputs, the renderer, and which objects moved.
@@ -67,7 +210,8 @@ class Explanation:
     ``inputs_recorded`` is false when the manifest holds no inputs for the frame;
     ``cube_pixels`` and ``marker_pixels`` count the failing pixels (colour,
     coverage or depth) of each object, by :func:`moved_objects`'s rule (a
-    pixel may count for both).
+    pixel may count for both).  ``pose`` is the difference of the two
+    images' poses, ``None`` unless both show their rotation.
     """
 
     inputs_recorded: bool
@@ -76,15 +220,22 @@ class Explanation:
     moved: Moved = Moved.NEITHER
     cube_pixels: int = 0
     marker_pixels: int = 0
+    pose: PoseChange | None = None
 
     def text(self) -> str:
-        """``inputs changed: …`` or ``inputs unchanged: …``, the renderer, what moved."""
+        """``inputs changed: …`` or ``inputs unchanged: …``, the pose, the renderer, what
+        moved."""
+        posed = self.pose is not None and self.pose.differs
         if not self.inputs_recorded:
             parts = ["inputs not recorded in the manifest"]
         elif self.inputs_changed:
             parts = ["inputs changed: " + "; ".join(c.text() for c in self.inputs_changed)]
+        elif posed:
+            parts = ["inputs unchanged: the pose differs, so the difference comes from the code"]
         else:
             parts = ["inputs unchanged: the difference comes from the code or the renderer"]
+        if self.pose is not None:
+            parts.append(self.pose.text())
         if self.provenance_changed:
             parts.append("renderer differs: " + "; ".join(self.provenance_changed))
         parts.append(f"moved: {self.moved}" + self._counts())
@@ -108,6 +259,7 @@ class Explanation:
             "moved": str(self.moved),
             "cube_pixels": self.cube_pixels,
             "marker_pixels": self.marker_pixels,
+            "pose": None if self.pose is None else self.pose.to_dict(),
         }
 
 
@@ -170,8 +322,17 @@ def explain_failure(
     renderer: Renderer,
     frame_name: str,
     provenance_changed: tuple[str, ...] = (),
+    scene_name: str = "",
+    golden_transforms: Mapping[str, FloatArray] | None = None,
 ) -> Explanation:
-    """The :class:`Explanation` of a frame whose ``actual`` render failed against ``golden``."""
+    """The :class:`Explanation` of a frame whose ``actual`` render failed against ``golden``.
+
+    ``golden_transforms`` holds the primary transform of each frame's golden in
+    the scene (:func:`golden_transforms`), by frame name: a render showing one
+    of the others' poses is said to (:attr:`PoseChange.matches_frame`).
+    """
+    from harness.judge.pose import AGREEMENT
+
     golden_labels = None
     if recorded_inputs:
         try:
@@ -190,7 +351,88 @@ def explain_failure(
         moved=moved,
         cube_pixels=cube_pixels,
         marker_pixels=marker_pixels,
+        pose=pose_change(
+            actual,
+            golden,
+            AGREEMENT.get(renderer.backend),
+            others={
+                f"{scene_name}/{name}": transform
+                for name, transform in (golden_transforms or {}).items()
+                if name != frame_name
+            },
+        ),
     )
+
+
+def pose_change(
+    actual: RenderedImage,
+    golden: RenderedImage,
+    tolerance: PoseTolerance | None,
+    *,
+    others: Mapping[str, FloatArray],
+) -> PoseChange | None:
+    """The difference of the two images' poses, read back from their pixels; ``None``
+    without a ``tolerance`` (a backend whose frames are not read) or where either image
+    shows too little of the cube for its rotation.  ``others`` holds other goldens'
+    transforms by label: the first whose pose the render shows is named."""
+    from harness.judge.pose import agreement, cube_pose, pose_difference
+
+    if tolerance is None:
+        return None
+    mine, theirs = _read(actual), _read(golden)
+    if mine is None or theirs is None or mine.rotation is None or theirs.rotation is None:
+        return None
+    difference = pose_difference(mine, theirs)
+    assert difference.angle_deg is not None  # both rotations are known
+    change = PoseChange(
+        angle_deg=difference.angle_deg,
+        axis=None if difference.axis is None else _triple(difference.axis),
+        centre_offset=(
+            None if difference.centre_offset is None else _triple(difference.centre_offset)
+        ),
+        offset_bound=difference.offset_bound,
+        tolerance=tolerance,
+    )
+    if not change.differs:
+        return change
+    for label, transform in others.items():
+        if agreement(mine, cube_pose(transform)).within(tolerance):
+            return replace(change, matches_frame=label)
+    return change
+
+
+def golden_transforms(
+    recorded: Mapping[str, Mapping[str, Any] | None], frames: Iterable[Frame]
+) -> dict[str, FloatArray]:
+    """Each golden's primary transform by frame name: rebuilt from the inputs its manifest
+    recorded (``recorded``, by frame name), else the current frame's (``frames``); a
+    frame neither gives is left out.  In the order the manifest lists them, then the
+    frames'."""
+    current = {frame.name: frame for frame in frames}
+    found: dict[str, FloatArray] = {}
+    for name in [*recorded, *(n for n in current if n not in recorded)]:
+        try:
+            inputs = recorded.get(name)
+            frame = frame_from_inputs(name, inputs) if inputs else current[name]
+            found[name] = frame.transforms()[frame.representations[0]]
+        except (KeyError, NotRebuildable, ValueError, TypeError, ArithmeticError):
+            continue
+    return found
+
+
+def _read(image: RenderedImage) -> ReadPose | None:
+    """The image's pose, ``None`` where its depth is not the stage's (a foreign file)."""
+    from harness.judge.pose import read_pose
+
+    try:
+        return read_pose(image.color, image.depth)
+    except ValueError:
+        return None
+
+
+def _triple(values: FloatArray) -> Vector3:
+    x, y, z = (float(v) for v in values)
+    return x, y, z
 
 
 def _nearest_object(labels: Labels, *, covered: NDArray[np.bool_]) -> Labels:

@@ -5,7 +5,9 @@ each seen face's depth, turns the model's face normals onto the fitted ones
 (Kabsch) and takes the centre from the planes' offsets and, where only two
 faces are seen, from their extent along the shared edge.  What a frame
 cannot tell is stated in the result, never guessed.  :func:`pose_difference`
-gives the turn and the shift that separate two poses.
+gives the turn and the shift that separate two poses, and :func:`agreement`
+how far a frame's read pose is from a pose known exactly, in what the frame
+determines (the audit's pose check, :mod:`harness.judge.audit`).
 
 Conventions: world coordinates of :mod:`harness.render.stage`; a rotation
 takes the cube's model axes to the world, as the cube's ``4×4`` transform
@@ -27,14 +29,18 @@ from harness.geometry.types import FloatArray
 from harness.render import stage
 
 __all__ = [
+    "AGREEMENT",
     "AXIS_MIN_DEG",
     "CENTRE_ATOL",
     "STAGE_CAMERA",
+    "Agreement",
     "Camera",
     "CubePose",
     "FaceFit",
     "PoseDifference",
+    "PoseTolerance",
     "ReadPose",
+    "agreement",
     "cube_pose",
     "pose_difference",
     "read_pose",
@@ -57,6 +63,28 @@ _SIDE_MARGIN = 1e-3 * stage.CUBE_SIZE  # of a face's side edges, where its ends 
 #: How far a rasterised edge may lie from the true one, in pixels: vertices are
 #: snapped to 1/256 of a pixel (llvmpipe's 8 sub-pixel bits).
 _SNAP_PX = math.sqrt(2) / 512
+
+
+@dataclass(frozen=True, kw_only=True)
+class PoseTolerance:
+    """How closely a read pose must match a known one: the rotation in degrees, the
+    centre in scene units."""
+
+    rotation_deg: float
+    centre: float
+
+
+#: How closely a frame's pose is read back, by the backend that rendered it, and so how
+#: closely the audit demands it match the pose the frame's transform describes.
+#: OSMesa (llvmpipe) draws every pixel by its centre; EGL's MSAA blends the edges the
+#: centre along a shared edge is read from, so it is allowed three times the rotation
+#: and 2e-3 of the centre (issue 25's allowance; not yet measured on a GPU).  A backend
+#: not named here (a test's fake) does not draw the stage's camera view: its frames'
+#: poses are not read.
+AGREEMENT = {
+    "osmesa": PoseTolerance(rotation_deg=1e-3, centre=CENTRE_ATOL),
+    "egl": PoseTolerance(rotation_deg=3e-3, centre=2e-3),
+}
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -151,6 +179,33 @@ class PoseDifference:
     offset_bound: float = 0.0
 
 
+@dataclass(frozen=True, kw_only=True)
+class Agreement:
+    """How far a frame's read pose is from a pose known exactly, in what the frame shows.
+
+    ``angle_deg`` is the angle of the turn between the read rotation and the
+    known one; with one face seen, the angle between its fitted normal and
+    the one the known pose gives it (the turn about it is not shown).
+    ``centre_error`` is the known centre's distance from what the frame
+    confines the centre to: the read centre (three faces), the edge segment
+    (two faces), or else the seen faces' planes (one face, or two with an end
+    hidden: its distance along their normals only).  ``None`` where no face
+    is seen.  ``rotation_read`` and ``centre_read`` say which of these it is.
+    """
+
+    faces: tuple[str, ...]
+    angle_deg: float | None
+    centre_error: float | None
+    rotation_read: str = ""  #: ``"rotation"``, ``"normal"`` or ``""`` (nothing seen)
+    centre_read: str = ""  #: ``"centre"``, ``"edge segment"``, ``"planes"`` or ``""``
+
+    def within(self, tolerance: PoseTolerance) -> bool:
+        """Whether every figure the frame determines is within ``tolerance``."""
+        return (self.angle_deg is None or self.angle_deg <= tolerance.rotation_deg) and (
+            self.centre_error is None or self.centre_error <= tolerance.centre
+        )
+
+
 def cube_pose(transform: FloatArray) -> CubePose:
     """The pose a cube transform puts the cube in.
 
@@ -200,6 +255,62 @@ def pose_difference(actual: _Posed, golden: _Posed) -> PoseDifference:
         centre_offset=mine[0] - theirs[0],
         offset_bound=mine[1] + theirs[1],
     )
+
+
+def agreement(read: ReadPose, known: CubePose) -> Agreement:
+    """How far ``read`` is from ``known``, in what the frame determines.
+
+    Parameters
+    ----------
+    read : ReadPose
+        A frame's pose, as :func:`read_pose` read it back.
+    known : CubePose
+        The pose it should show (the frame's transform's, :func:`cube_pose`).
+
+    Returns
+    -------
+    Agreement
+        The rotation's error in degrees and the centre's in scene units, each
+        of what the frame shows (see :class:`Agreement`); ``None`` with no face.
+    """
+    if not read.faces:
+        return Agreement(faces=(), angle_deg=None, centre_error=None)
+    if read.rotation is not None:
+        angle = pose_difference(read, known).angle_deg
+        rotation_read = "rotation"
+    else:
+        (face,) = read.faces
+        expected = known.rotation.rotate(_MODEL_NORMALS[_NAMES.index(face.name)])
+        angle = _degrees_between(face.normal, np.asarray(expected))
+        rotation_read = "normal"
+    centre = np.asarray(known.centre, dtype=float)
+    if read.edge_segment is not None:
+        error, centre_read = _segment_distance(centre, read.edge_segment), "edge segment"
+    elif read.centre is not None:
+        error, centre_read = float(np.linalg.norm(read.centre - centre)), "centre"
+    else:  # each seen face's plane lies half a cube from the centre, along its normal
+        off = [float(face.normal @ centre) + _HALF - face.offset for face in read.faces]
+        error, centre_read = math.hypot(*off), "planes"
+    return Agreement(
+        faces=read.face_names,
+        angle_deg=angle,
+        centre_error=error,
+        rotation_read=rotation_read,
+        centre_read=centre_read,
+    )
+
+
+def _degrees_between(a: FloatArray, b: FloatArray) -> float:
+    return math.degrees(math.atan2(float(np.linalg.norm(np.cross(a, b))), float(a @ b)))
+
+
+def _segment_distance(point: FloatArray, segment: tuple[FloatArray, FloatArray]) -> float:
+    """The distance from ``point`` to the segment ``(start, end)``."""
+    start, end = segment
+    span = end - start
+    length = float(span @ span)
+    along = 0.0 if length == 0 else float(np.clip((point - start) @ span / length, 0.0, 1.0))
+    return float(np.linalg.norm(point - (start + along * span)))
 
 
 def _centre_estimate(pose: _Posed) -> tuple[FloatArray, float] | None:

@@ -26,12 +26,12 @@ from harness.judge.compare import Metrics
 from harness.judge.cross_backend import CrossRasterizerRule
 from harness.judge.explain import Explanation
 from harness.render.provenance import Provenance
-from harness.store.orphans import Orphan
 from harness.results.labels import check_label, frame_label
 from harness.scene.scene import Expect, ImageRef
 from harness.scene.script_lines import declaration_line
 from harness.scene.tolerance import Tolerance
 from harness.store.golden import UpdateOutcome
+from harness.store.orphans import Orphan
 
 if TYPE_CHECKING:
     from harness.results.work import WorkRecord
@@ -159,7 +159,15 @@ class CheckResult:
         extras = []
         if self.rotation_gap_deg is not None and not self.identical:
             extras.append(f"rotation_gap={self.rotation_gap_deg:.4f}deg")
-        return _line(self.status, self.label, extras, self.metrics, self.message, self.evidence)
+        return _line(
+            self.status,
+            self.label,
+            extras,
+            self.metrics,
+            self.message,
+            self.evidence,
+            roles=image_roles(str(self.first), str(self.second)),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return _record(self)
@@ -178,6 +186,20 @@ def _record(result: FrameResult | CheckResult) -> dict[str, Any]:
     return values
 
 
+def image_roles(first: str, second: str) -> dict[str, str]:
+    """A check's evidence roles named by the images they show: its ``golden`` is the
+    ``first`` image and its ``actual`` the ``second`` (``a:quaternion``, ``a:matrix``);
+    the same image twice is told apart by ``(first)`` and ``(second)``."""
+    if first == second:
+        first, second = f"{first} (first)", f"{second} (second)"
+    return {
+        "golden": first,
+        "actual": second,
+        "golden_depth": f"{first} depth",
+        "actual_depth": f"{second} depth",
+    }
+
+
 def _line(
     status: Status,
     label: str,
@@ -185,13 +207,17 @@ def _line(
     metrics: Metrics | None,
     message: str,
     evidence: Evidence,
+    *,
+    roles: dict[str, str] | None = None,
 ) -> str:
+    """The one-line form; ``roles`` renames evidence roles (a check's, by its images)."""
     parts = [f"{status.upper():<7} {label}", *extras]
     if metrics is not None:
         parts.append(metrics.summary())
     if message:
         parts.append(message)
-    parts += [f"{k}={v}" for k, v in evidence.paths().items()]
+    names = roles or {}
+    parts += [f"{names.get(k, k)}={v}" for k, v in evidence.paths().items()]
     return "  ".join(parts)
 
 
@@ -252,6 +278,8 @@ class SceneResult:
     notes: tuple[str, ...] = ()
     description: str = ""
     exempt: dict[str, str] = field(default_factory=dict)  # frames the audit excuses, and why
+    #: frames whose representations need not agree with their primary one, and why
+    agreement_exempt: dict[str, str] = field(default_factory=dict)
     declared: int = 0
 
     @property
@@ -280,6 +308,7 @@ class SceneResult:
             "checks": [c.to_dict() for c in self.checks],
             "description": self.description,
             "exempt": dict(self.exempt),
+            "agreement_exempt": dict(self.agreement_exempt),
             "line": declaration_line(self.script),
         }
 

@@ -31,7 +31,14 @@ from typing import Any
 from harness.errors import printable
 from harness.judge.compare import Metrics
 from harness.results.labels import record_label
-from harness.results.model import FAILING, CheckResult, FrameResult, RunResult, Status
+from harness.results.model import (
+    FAILING,
+    CheckResult,
+    FrameResult,
+    RunResult,
+    Status,
+    image_roles,
+)
 
 INDENT = " " * 8
 _FAILING = frozenset(str(status) for status in FAILING)
@@ -74,15 +81,7 @@ def _evidence(record: Mapping[str, Any]) -> dict[str, str]:
     paths = {key: value for key, value in evidence.items() if isinstance(value, str)}
     if "first" not in record:
         return paths
-    first, second = str(record["first"]), str(record["second"])
-    if first == second:  # the same image twice: keep the roles apart
-        first, second = f"{first} (first)", f"{second} (second)"
-    names = {
-        "golden": first,
-        "actual": second,
-        "golden_depth": f"{first} depth",
-        "actual_depth": f"{second} depth",
-    }
+    names = image_roles(str(record["first"]), str(record["second"]))
     return {names.get(key, key): path for key, path in paths.items()}
 
 

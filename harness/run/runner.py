@@ -17,16 +17,19 @@ update running beside it is seen wholly or not at all.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable
+import functools
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from harness.errors import GoldenError, HarnessError, UpdateInterrupted
+from harness.files.image_files import is_lfs_pointer
+from harness.geometry.types import FloatArray
 from harness.judge.audit import FrameAudit, audit_frame, warning_notes
 from harness.judge.compare import Metrics, compare, compute_metrics
 from harness.judge.cross_backend import CrossRasterizerRule, compare_across
-from harness.judge.explain import explain_failure
+from harness.judge.explain import explain_failure, golden_transforms
 from harness.render.image import RenderedImage
 from harness.render.provenance import Provenance
 from harness.render.renderer import RenderedFrame, Renderer, render_frames
@@ -68,6 +71,7 @@ def judge_frame(
     hints: Invocation = AS_INSTALLED,
     rule: CrossRasterizerRule | None = None,
     verify: bool = False,
+    goldens: Callable[[], Mapping[str, FloatArray]] | None = None,
 ) -> FrameResult:
     """The frame's primary image against its golden, by the strict rule or by ``rule``
     (:mod:`harness.judge.cross_backend`, for goldens another rasteriser made).
@@ -78,7 +82,9 @@ def judge_frame(
     ``flaky`` (still a failure) rather than a regression; and it is explained
     (:mod:`harness.judge.explain`) by segmenting it.  ``hints`` spells the commands
     the result suggests.  With ``verify`` the golden is decoded and compared
-    even when the hashes match the manifest.
+    even when the hashes match the manifest.  ``goldens`` gives the primary
+    transform of each golden of the scene (a failure says whose pose its render
+    shows); by default they are worked out for each failing frame.
     """
     frame = rendered.frame
     label = f"{scene.name}/{frame.name}"
@@ -117,6 +123,8 @@ def judge_frame(
     try:
         golden = store.load(scene.name, frame.name, scene.size)
     except GoldenError as exc:
+        if is_lfs_pointer(paths.color) or is_lfs_pointer(paths.depth):
+            return replace(result, message=str(exc))  # update would overwrite the LFS object
         return replace(result, message=f"{exc}; regenerate with: {hints.command('update', label)}")
     if rule is None:
         comparison = compare(image, golden, scene.tolerance)
@@ -142,6 +150,8 @@ def judge_frame(
             current_inputs=frame.inputs(),
             renderer=renderer,
             frame_name=frame.name,
+            scene_name=scene.name,
+            golden_transforms=(goldens or _goldens(scene, manifest))(),
         )
     return replace(
         failed,
@@ -151,6 +161,18 @@ def judge_frame(
         evidence=replace(failed.evidence, golden=paths.color, golden_depth=paths.depth),
         explanation=explanation,
     )
+
+
+def _goldens(scene: Scene, manifest: Manifest | None) -> Callable[[], dict[str, FloatArray]]:
+    """The primary transform of each golden of ``scene`` by frame name, from the inputs its
+    manifest recorded (else the scene's), worked out on the first call only."""
+
+    @functools.cache
+    def work() -> dict[str, FloatArray]:
+        recorded = {name: e.inputs for name, e in manifest.frames.items()} if manifest else {}
+        return golden_transforms(recorded, scene.frames)
+
+    return work
 
 
 def check_scene(
@@ -185,6 +207,7 @@ def _check_scene(
     frames: list[FrameResult] = []
     checks: list[CheckResult] = []
     book = CheckBook(scene, evidence)
+    goldens = _goldens(scene, manifest)  # once a scene, and only if a frame fails
     try:
         for rendered in render_frames(scene, renderer):
             frames.append(
@@ -198,6 +221,7 @@ def _check_scene(
                     hints=hints,
                     rule=judging.rule,
                     verify=verify,
+                    goldens=goldens,
                 )
             )
             checks.extend(book.add(rendered))
@@ -222,6 +246,7 @@ def _check_scene(
         notes=tuple(notes),
         description=scene.description,
         exempt=dict(scene.exempt),
+        agreement_exempt=dict(scene.agreement_exempt),
         declared=len(scene.frames),
     )
 
@@ -292,6 +317,7 @@ def update_scene(
             description=scene.description,
             notes=warning_notes(scene),
             exempt=dict(scene.exempt),
+            agreement_exempt=dict(scene.agreement_exempt),
             declared=len(rendered_scene.frames) if frames is None else len(frames),
         )
         if outcome.failed:

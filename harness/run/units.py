@@ -84,5 +84,6 @@ def reassemble(scene: Scene, script: str, parts: Sequence[SceneResult]) -> Scene
         notes=tuple(dict.fromkeys(note for part in parts for note in part.notes)),
         description=scene.description,
         exempt=dict(scene.exempt),
+        agreement_exempt=dict(scene.agreement_exempt),
         declared=sum(part.declared for part in parts),
     )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -511,6 +512,28 @@ def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", "--backend", "vulkan"]) == 2
     assert main(["render", "spin"]) == 2  # --out is required
     capsys.readouterr()
+
+
+# -------------------------------------------------------------- audit
+def test_audit_proves_every_committed_golden_shows_its_pose_and_prints_each_scenes_worst(
+    capsys: pytest.CaptureFixture[str], suite: Suite
+) -> None:
+    status, out, _ = run(
+        capsys, "audit", "--scenes", str(ROOT / "scenes"), "--golden", str(ROOT / "golden")
+    )
+    assert status == 0, out
+    assert "REFUSED" not in out
+    poses = {
+        line.split()[1].rstrip(":"): line for line in out.splitlines() if line.startswith("POSE")
+    }
+    assert sorted(poses) == sorted(suite.names)
+    for line in poses.values():
+        found = re.search(r"read back within (\S+)° \(\S+\) and (\S+) \(\S+\) of the poses", line)
+        assert found, line
+        angle, centre = float(found[1]), float(found[2])
+        assert angle < 1e-3, line  # the rotation within 0.001°
+        assert centre < 1e-4, line  # the centre within 1e-4
+        assert line.endswith(("face", "faces")), line
 
 
 # -------------------------------------------------------------- render

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from harness.cli import main
 from harness.frames import Interpolated, Pose
 from harness.geometry import matrices
-from harness.geometry.types import Vector
+from harness.geometry.types import FloatArray, Vector
 from harness.judge.audit import (
     MARGIN_PX,
     MIN_COVERAGE,
@@ -19,6 +22,7 @@ from harness.judge.audit import (
     perturbations,
     scene_warnings,
 )
+from harness.judge.pose import AGREEMENT
 from harness.render.renderer import render_frames, shared_renderer
 from harness.rotations import AxisAngle, Euler
 from harness.scene import Scene, agree
@@ -26,6 +30,9 @@ from harness.scene.loader import Suite
 from harness.scene.tolerance import Tolerance
 from harness.store.golden import GoldenStore
 from tests.conftest import Project
+from tests.fakes import FakeRenderer
+
+POSE = AGREEMENT["osmesa"]
 
 # Turning 180° about an axis perpendicular to the pivot p carries the cube's centre to 2p.
 FAR_LEFT = (-1.4, 0.9, 0.0)  # 2p is out at the left edge of the view
@@ -172,6 +179,135 @@ def test_the_marker_on_the_border_is_not_the_cube_clipped() -> None:
     audit = audit_of(scene)
     assert audit.margin_px >= MARGIN_PX
     assert audit.problems == ()
+
+
+# ------------------------------------------------------------------------- the pose
+def test_a_frame_shows_the_pose_its_transform_describes() -> None:
+    audit = audit_of(pose_scene("posed", (0.1, 0.2, 0.0), 40))
+    assert audit.pose is not None
+    assert audit.pose.agrees
+    found = audit.pose.agreement
+    assert found.rotation_read == "rotation"  # two faces or more at 96²
+    assert found.angle_deg is not None
+    assert found.angle_deg < POSE.rotation_deg
+    assert found.centre_error is not None
+    assert found.centre_error < POSE.centre
+    assert audit.problems == ()
+    assert "pose" not in audit.to_manifest()  # its figures churn: never recorded
+
+
+def test_a_renderer_that_does_not_draw_the_stage_is_not_read() -> None:
+    scene = pose_scene("fake", (0.1, 0.2, 0.0), 40)
+    rendered = next(render_frames(scene, FakeRenderer()))
+    primary = rendered.frame.representations[0]
+    audit = audit_frame(
+        scene, rendered.frame, rendered.transforms[primary], rendered.images[primary],
+        FakeRenderer(),
+    )  # fmt: skip
+    assert audit.pose is None
+
+
+def transposed(place: Callable[..., None]) -> Callable[..., None]:
+    """The stage placing the cube by the inverse of its rotation."""
+
+    def wrong(stage: Any, transform: FloatArray, pivot: Vector) -> None:
+        matrix = np.array(transform, dtype=float)
+        matrix[:3, :3] = matrix[:3, :3].T
+        place(stage, matrix, pivot)
+
+    return wrong
+
+
+def mirrored(place: Callable[..., None]) -> Callable[..., None]:
+    """The stage placing the cube's centre at minus its translation."""
+
+    def wrong(stage: Any, transform: FloatArray, pivot: Vector) -> None:
+        matrix = np.array(transform, dtype=float)
+        matrix[:3, 3] = -matrix[:3, 3]
+        place(stage, matrix, pivot)
+
+    return wrong
+
+
+AXIS, PIVOT = (1.0, 2.0, 0.5), (0.3, 0.1, 0.2)
+PAIR = f"""
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+SCENE = Scene(
+    name="pair",
+    size=(96, 96),
+    frames=[Pose(name=f"a{{angle}}", rotation=AxisAngle(axis={AXIS}, angle=angle),
+                 pivot={PIVOT}) for angle in (40, 70)],
+)
+"""
+
+
+def turned_twice(angle: float) -> str:
+    """R and Rᵀ are 2θ apart."""
+    return f"rotation off by {2 * angle:.4f}°"
+
+
+def centre_twice(angle: float) -> str:
+    """The centre r − R·r and its mirror are twice its length apart (R by scipy)."""
+    pivot = np.array(PIVOT)
+    axis = np.array(AXIS) / np.linalg.norm(AXIS)
+    centre = pivot - Rotation.from_rotvec(axis * np.radians(angle)).apply(pivot)
+    return f"centre off by {2 * np.linalg.norm(centre):.2g} (allowed 0.0001)"
+
+
+@pytest.mark.parametrize(
+    ("error", "off"),
+    [(transposed, turned_twice), (mirrored, centre_twice)],
+    ids=["rotation transposed", "translation mirrored"],
+)
+def test_a_convention_error_both_math_paths_share_is_refused(
+    capsys: pytest.CaptureFixture[str],
+    project: Project,
+    monkeypatch: pytest.MonkeyPatch,
+    error: Callable[[Callable[..., None]], Callable[..., None]],
+    off: Callable[[float], str],
+) -> None:
+    """The error is made in the stage, which every representation goes through: they all
+    agree, every check holds, and only the pose read back from the pixels tells."""
+    from harness.render.stage import Stage
+
+    project.write_script("pair", PAIR)
+    monkeypatch.setattr(Stage, "place", error(Stage.place))
+    assert main(["update", *project.args()]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    assert [line for line in lines if line.startswith("FAIL")] == [
+        "FAIL    pair/a40",
+        "FAIL    pair/a70",
+    ]
+    refusals = [lines[lines.index(f"FAIL    pair/{frame}") + 1] for frame in ("a40", "a70")]
+    for refusal, (frame, angle) in zip(refusals, (("a40", 40), ("a70", 70)), strict=True):
+        assert refusal.startswith("        audit: pose: the render shows the cube turned ")
+        assert ", its transform describes the cube turned " in refusal  # both poses named
+        assert off(angle) in refusal
+        assert refusal.endswith(
+            f"a convention error the math paths share?; fix the scene or exempt {frame!r} "
+            "with a reason"
+        )
+    assert not (project.golden / "pair").exists()
+    assert main(["audit", *project.args()]) == 1
+    out = capsys.readouterr().out
+    assert out.count("REFUSED pair/a") == 2
+
+
+def test_audit_prints_each_scenes_worst_agreement(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    project.write_script("pair", PAIR)
+    assert main(["audit", *project.args()]) == 0
+    out = capsys.readouterr().out
+    (line,) = [line for line in out.splitlines() if line.startswith("POSE")]
+    assert line.startswith("POSE    pair: read back within ")
+    assert "of the poses the transforms describe (allowed 0.001° and 0.0001); 2 frames show" in line
+    assert out.splitlines()[-1].endswith(
+        "and show the pose its transform describes (the POSE lines)"
+    )
 
 
 # ------------------------------------------------------------------ update refuses, exempt

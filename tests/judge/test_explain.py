@@ -1,25 +1,35 @@
-"""harness.judge.explain: failures that say which inputs changed and which object moved.
+"""harness.judge.explain: failures that say which inputs changed, which object moved, and
+the turn that separates the render's pose from the golden's.
 
 The scenarios are the issue's: an Euler angle changed from 10 to 10.5 and the
 pivot moved, a pivot moved along the rotation axis (only the marker moves:
-x ↦ R(x − r) + r is unchanged when r moves by δ with Rδ = δ), and goldens
-damaged with unchanged inputs.
+x ↦ R(x − r) + r is unchanged when r moves by δ with Rδ = δ), goldens
+damaged with unchanged inputs, a regression the inputs do not show (the cube
+turned at the renderer), and a sequence off by one.  Expected turns come from
+scipy, not from the project's quaternion module.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from harness.cli import main
 from harness.files.image_files import read_png, write_png
+from harness.geometry.types import FloatArray, Vector
 from harness.judge.explain import Explanation, InputChange, Moved, input_changes, moved_objects
 from harness.render.image import RenderedImage
-from harness.render.renderer import BACKGROUND, CUBE, MARKER
+from harness.render.renderer import BACKGROUND, CUBE, MARKER, Labels, Size, shared_renderer
+from harness.results.model import FrameResult, Status
+from harness.run.runner import check_scene
+from harness.scene.loader import load_suite
 from harness.scene.tolerance import Tolerance
+from harness.store.golden import GoldenStore
 from tests.conftest import Project
 
 EULER_SCENE = """
@@ -214,3 +224,116 @@ def test_a_passing_frame_is_never_segmented(
     monkeypatch.setattr("harness.render.render_process.RenderProcess.segment", forbidden)
     assert main(["check", *project.args("--out", str(project.out))]) == 0
     capsys.readouterr()
+
+
+# ------------------------------------------------------- told as a rotation
+SEQUENCE = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+SCENE = Scene(
+    name="seq",
+    size=(128, 128),
+    frames=[
+        Pose(name=f"f{{i}}", rotation=AxisAngle(axis=(1, 2, 0.5), angle=angle),
+             pivot=(0.2, 0.0, 0.1))
+        for i, angle in enumerate({angles})
+    ],
+)
+"""
+
+
+class Turning:
+    """The real renderer with a regression the inputs do not show: every render's cube
+    turned ``turn_deg`` about ``axis`` through its centre (a conversion gone wrong)."""
+
+    def __init__(self, axis: tuple[float, float, float], turn_deg: float) -> None:
+        self.real = shared_renderer("osmesa")
+        self.backend, self.provenance = self.real.backend, self.real.provenance
+        unit = np.asarray(axis) / np.linalg.norm(axis)
+        self.nudge = Rotation.from_rotvec(unit * math.radians(turn_deg)).as_matrix()
+
+    def turned(self, transform: FloatArray) -> FloatArray:
+        moved = np.array(transform, dtype=float)
+        moved[:3, :3] = self.nudge @ moved[:3, :3]
+        return moved
+
+    def render(self, transform: FloatArray, pivot: Vector, size: Size) -> RenderedImage:
+        return self.real.render(self.turned(transform), pivot, size)
+
+    def segment(self, transform: FloatArray, pivot: Vector, size: Size) -> Labels:
+        return self.real.segment(self.turned(transform), pivot, size)
+
+
+def regressed(project: Project, renderer: Turning) -> list[FrameResult]:
+    """The sequence's goldens made right, then checked with ``renderer``: its failures."""
+    project.write_script("seq", SEQUENCE.format(angles=[0, 15, 30, 45]))
+    assert main(["update", *project.args()]) == 0
+    loaded = load_suite(project.scenes).scenes[0]
+    result = check_scene(loaded.scene, loaded.script, GoldenStore(project.golden), renderer, None)
+    return [f for f in result.frames if f.status == Status.FAIL]
+
+
+def test_a_regression_the_inputs_do_not_show_is_told_as_the_turn_it_makes(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    axis = (0.3, -0.8, 0.52)
+    failures = regressed(project, Turning(axis, 0.5))
+    assert [f.frame for f in failures] == ["f0", "f1", "f2", "f3"]
+    unit = np.asarray(axis) / np.linalg.norm(axis)
+    for failure in failures:
+        assert failure.explanation is not None
+        pose = failure.explanation.pose
+        assert pose is not None, failure.frame
+        assert pose.angle_deg == pytest.approx(0.5, abs=1e-3)
+        assert pose.axis is not None
+        assert math.degrees(math.acos(min(1.0, float(np.dot(pose.axis, unit))))) < 0.2
+        assert pose.centre_offset is not None  # turned about its centre: it did not move
+        assert math.hypot(*pose.centre_offset) <= 1e-4 + pose.offset_bound
+        assert pose.matches_frame == ""
+        text = failure.explanation.text()
+        assert text.startswith(
+            "inputs unchanged: the pose differs, so the difference comes from the code; "
+            "the render shows the cube turned 0.50° about (0.30, −0.80, 0.52) from the "
+            "golden's pose, its centre unmoved (within 0.0001); moved: cube"
+        ), text
+        assert text in failure.line()  # the pytest line says it too
+
+
+def test_a_turn_too_small_for_an_axis_says_so(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    failures = regressed(project, Turning((1.0, 0.0, 0.0), 0.005))
+    assert failures  # 0.005° fails the tolerance on some frame
+    for failure in failures:
+        assert failure.explanation is not None
+        pose = failure.explanation.pose
+        assert pose is not None
+        assert pose.axis is None
+        assert pose.angle_deg == pytest.approx(0.005, abs=5e-4)
+        assert "turned 0.005° about an axis that cannot be told," in failure.explanation.text()
+
+
+def test_a_sequence_off_by_one_names_the_golden_whose_pose_it_shows(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    scene = project.write_script("seq", SEQUENCE.format(angles=[0, 15, 30, 45]))
+    assert main(["update", *project.args()]) == 0
+    scene.write_text(SEQUENCE.format(angles=[0, 15, 45, 45]))  # f2 renders f3's angle
+    capsys.readouterr()
+    line, record = failing_frame(project, capsys)
+    pose = record["explanation"]["pose"]
+    assert pose["matches_frame"] == "seq/f3"
+    assert pose["angle_deg"] == pytest.approx(15.0, abs=1e-3)
+    assert pose["same_pose"] is False
+    axis = np.array([1, 2, 0.5]) / np.linalg.norm([1, 2, 0.5])
+    np.testing.assert_allclose(pose["axis"], axis, atol=1e-4)
+    # the cube turns about the pivot r: its centre goes from r − R₃₀·r to r − R₄₅·r
+    pivot = np.array([0.2, 0.0, 0.1])
+    r30, r45 = (Rotation.from_rotvec(axis * math.radians(a)) for a in (30, 45))
+    moved = r30.apply(pivot) - r45.apply(pivot)  # within what two-face views allow
+    assert np.linalg.norm(pose["centre_offset"] - moved) <= pose["offset_bound"] + 1e-5
+    assert "inputs changed: axis_angle.angle_deg 30 → 45; the render shows the cube turned " in line
+    assert "it shows the pose of seq/f3's golden" in line
+    assert record["explanation"]["text"] in line

@@ -19,11 +19,14 @@ from harness.geometry.quaternion import Quaternion
 from harness.geometry.rotations import AxisAngle
 from harness.geometry.types import FloatArray, Vector
 from harness.judge.pose import (
+    AGREEMENT,
     AXIS_MIN_DEG,
     CENTRE_ATOL,
     STAGE_CAMERA,
     CubePose,
+    PoseTolerance,
     ReadPose,
+    agreement,
     cube_pose,
     pose_difference,
     read_pose,
@@ -353,3 +356,81 @@ def test_mismatched_images_are_refused() -> None:
         read_pose(np.zeros((32, 31, 3), np.uint8), np.zeros((32, 32), np.float32))
     with pytest.raises(ValueError, match="depth: expected 0 or distances"):
         read_pose(np.zeros((8, 8, 3), np.uint8), np.full((8, 8), 0.5, np.float32))
+
+
+# ------------------------------------------------------------- agreement
+def test_every_spin_frame_agrees_with_its_inputs_in_what_it_shows(
+    spin: Scene, spin_reads: dict[str, ReadPose]
+) -> None:
+    tolerance = AGREEMENT["osmesa"]
+    seen = set()
+    for frame in spin.frames:
+        rotation, centre = expected(frame)
+        known = CubePose(rotation=Quaternion(*scipy_wxyz(rotation)), centre=centre)
+        found = agreement(spin_reads[frame.name], known)
+        assert found.within(tolerance), (frame.name, found)
+        seen.add((len(found.faces), found.rotation_read, found.centre_read))
+    assert seen == {(3, "rotation", "centre"), (2, "rotation", "edge segment")}
+
+
+def test_a_wrong_pose_is_told_by_how_far_off_it_is(spin_reads: dict[str, ReadPose]) -> None:
+    read = spin_reads["outside_105"]
+    assert read.rotation is not None
+    assert read.centre is not None
+    turn = Quaternion.from_axis_angle((0.2, -1.0, 0.4), 0.01, degrees=True)
+    off = CubePose(rotation=turn * read.rotation, centre=read.centre + np.array([0.0, 3e-4, 0.0]))
+    found = agreement(read, off)
+    assert found.angle_deg == pytest.approx(0.01, abs=1e-9)
+    assert found.centre_error == pytest.approx(3e-4, abs=1e-12)
+    assert not found.within(AGREEMENT["osmesa"])
+    assert found.within(PoseTolerance(rotation_deg=0.02, centre=4e-4))
+
+
+def test_one_face_agrees_by_its_normal_and_its_plane(gl: PyrenderRenderer) -> None:
+    plus_z = np.array([0.0, 0.0, 1.0])
+    columns = facing_camera((plus_z, plus_z), 33.0)
+    centre = np.array([0.1, -0.05, 0.2])
+    read = render_read(gl, placed(columns, centre), tuple(centre))
+    truth = cube_pose(placed(columns, centre))
+    found = agreement(read, truth)
+    assert (found.rotation_read, found.centre_read) == ("normal", "planes")
+    assert found.within(AGREEMENT["osmesa"])
+    twisted = Rotation.from_rotvec(TOWARDS_CAMERA * math.radians(5.0)).as_matrix() @ columns
+    assert agreement(read, cube_pose(placed(twisted, centre))).within(AGREEMENT["osmesa"])
+    tilted = Rotation.from_rotvec([0.0, math.radians(0.01), 0.0]).as_matrix() @ columns
+    tilt = agreement(read, cube_pose(placed(tilted, centre)))  # the normal shows a tilt
+    assert tilt.angle_deg is not None
+    assert tilt.angle_deg > 5e-3
+    in_plane = columns[:, 0]  # the model's x axis: along the +z face
+    along = agreement(read, cube_pose(placed(columns, centre + 2e-3 * in_plane)))
+    assert along.centre_error is not None
+    assert along.centre_error < CENTRE_ATOL  # a shift within the face's plane is not seen
+    shifted = agreement(read, cube_pose(placed(columns, centre + 1e-3 * TOWARDS_CAMERA)))
+    assert shifted.centre_error == pytest.approx(1e-3, abs=1e-4)
+
+
+def test_two_faces_with_an_end_hidden_agree_by_their_planes(gl: PyrenderRenderer) -> None:
+    right, up, backward = (STAGE_CAMERA.pose[:3, i] for i in range(3))
+    columns = np.column_stack([backward + right, np.sqrt(2) * up, backward - right]) / np.sqrt(2)
+    image = gl.render(placed(columns, np.zeros(3)), ORIGIN, SIZE)
+    color, depth = image.color.copy(), image.depth.copy()
+    color[: SIZE[1] // 2], depth[: SIZE[1] // 2] = 200, 3.0  # a grey occluder over the top end
+    read = read_pose(color, depth)
+    found = agreement(read, cube_pose(placed(columns, np.zeros(3))))
+    assert (found.rotation_read, found.centre_read) == ("rotation", "planes")
+    assert found.within(AGREEMENT["osmesa"])
+    along_edge = agreement(read, cube_pose(placed(columns, 0.05 * up)))
+    assert along_edge.centre_error is not None
+    assert along_edge.centre_error < CENTRE_ATOL  # the hidden end leaves it free along the edge
+
+
+def test_nothing_in_view_agrees_with_anything() -> None:
+    read = read_pose(np.zeros((32, 32, 3), np.uint8), np.zeros((32, 32), np.float32))
+    found = agreement(read, cube_pose(np.eye(4)))
+    assert (found.angle_deg, found.centre_error, found.faces) == (None, None, ())
+    assert found.within(PoseTolerance(rotation_deg=0.0, centre=0.0))
+
+
+def scipy_wxyz(rotation: Rotation) -> tuple[float, float, float, float]:
+    x, y, z, w = rotation.as_quat()
+    return float(w), float(x), float(y), float(z)

@@ -260,3 +260,32 @@ def test_a_bad_option_is_one_usage_error_line(scratch: Path, args: list[str], me
     assert result.returncode == 4, result.stdout
     assert message in result.stderr
     assert "Traceback" not in result.stdout + result.stderr
+
+
+TURNED = """
+from harness.frames import Pose
+from harness.rotations import AxisAngle
+from harness.scene import Scene
+
+SCENE = Scene(
+    name="turned",
+    size=(96, 96),
+    frames=[Pose(name="f", rotation=AxisAngle(axis=(1, 2, 0.5), angle={angle}),
+                 pivot=(0.2, 0.0, 0.1))],
+)
+"""
+
+
+def test_a_failure_is_told_as_the_turn_between_the_golden_and_the_render(scratch: Path) -> None:
+    (scratch / "scenes" / "turned.py").write_text(TURNED.format(angle=40))
+    argv = ["--scenes", str(scratch / "scenes"), "--golden", str(scratch / "golden")]
+    assert main(["update", *argv]) == 0
+    (scratch / "scenes" / "turned.py").write_text(TURNED.format(angle=40.5))
+    result = inner_pytest(scratch, "-k", "turned")
+    assert result.returncode == 1
+    (line,) = [line for line in result.stdout.splitlines() if line.startswith("FAIL    turned/f")]
+    assert (
+        "inputs changed: axis_angle.angle_deg 40 → 40.5; the render shows the cube turned "
+        "0.50° about (0.44, 0.87, 0.22) and its centre moved by (" in line
+    )
+    assert " along an edge) from the golden's pose; moved: cube" in line  # 96²: two faces

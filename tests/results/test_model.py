@@ -21,6 +21,8 @@ import pytest
 
 from harness.exit_codes import EXIT_FAILED, EXIT_OK
 from harness.judge.compare import Metrics
+from harness.judge.explain import Explanation, InputChange, Moved, PoseChange
+from harness.judge.pose import PoseTolerance
 from harness.results.model import (
     SCHEMA_VERSION,
     CheckResult,
@@ -88,6 +90,7 @@ SCENE = Scene(
         agree("zero_axis", "a000"),
     ],
     exempt={"a070": "an exemption, as results.json records it"},
+    agreement_exempt={"a070": "an agreement exemption, as results.json records it"},
 )
 """
 
@@ -216,6 +219,103 @@ def test_normalised_replaces_every_scratch_path(checked: tuple[RunResult, Projec
     text = json.dumps(normalised(run_to_json(run), project.root))
     assert str(project.root) not in text
     assert "<tmp>/scenes/alpha.py" in text
+
+
+# ------------------------------------------------------ failures told as a rotation
+OSMESA = PoseTolerance(rotation_deg=1e-3, centre=1e-4)  # the audit's, for OSMesa's frames
+MOVED_CUBE = {"moved": Moved.CUBE, "cube_pixels": 594}
+
+
+def told(pose: PoseChange | None, **explanation: Any) -> Explanation:
+    return Explanation(**{"inputs_recorded": True, **MOVED_CUBE, "pose": pose, **explanation})
+
+
+def turn(angle: float, axis: tuple[float, float, float] | None, **change: Any) -> PoseChange:
+    values = {"centre_offset": (0.0, 0.0, 0.0), "offset_bound": 0.0, **change}
+    return PoseChange(angle_deg=angle, axis=axis, tolerance=OSMESA, **values)
+
+
+#: Every way a failure is told as a rotation, by a name that says what it shows.
+TOLD_AS_A_ROTATION = {
+    "a code regression turns and moves the cube": told(
+        turn(0.5, (0.3, -0.8, 0.52), centre_offset=(0.003, 0.0, -0.004))
+    ),
+    "a sequence off by one shows another frame's golden": told(
+        turn(
+            15.0,
+            (0.4364, 0.8729, 0.2182),
+            centre_offset=(0.006, -0.015, 0.048),
+            matches_frame="spin/inside_030",
+        ),
+        inputs_changed=(InputChange(path="axis_angle.angle_deg", recorded=30, current=45),),
+    ),
+    "a turn too small for its axis": told(
+        turn(0.0042, None, centre_offset=(0.0, 0.0, 0.0), offset_bound=1.9e-4)
+    ),
+    "a centre moved by less than a thousandth": told(
+        turn(0.0003, None, centre_offset=(0.0005, -0.0001, 0.0), offset_bound=3e-5)
+    ),
+    "a turn whose centre cannot be compared": told(turn(2.0, (0.0, 1.0, 0.0), centre_offset=None)),
+    "a turn about the centre": told(turn(1.25, (-0.6, 0.0, 0.8))),
+    "a move two-face views leave uncertain": told(
+        turn(0.5, (0.44, 0.87, 0.22), centre_offset=(0.0017, 0.0, -0.0008), offset_bound=1.2e-3),
+        inputs_changed=(InputChange(path="axis_angle.angle_deg", recorded=40, current=40.5),),
+    ),
+    "the golden's pose in other colours": told(
+        turn(0.00004, None, centre_offset=(1e-6, 0.0, -2e-6), offset_bound=1e-4),
+        provenance_changed=("gl_renderer: 'A' -> 'B'",),
+    ),
+    "the golden's orientation, its centre unknown": told(turn(0.0002, None, centre_offset=None)),
+    "too little of the cube to read a pose": told(None),
+}
+
+
+def test_failures_told_as_a_rotation_are_their_golden_document() -> None:
+    """The explanation's words and figures as ``results.json`` holds them (a results
+    document of its own, one failing frame per way of telling), and as every other view
+    says them: the pytest line, the CLI's details and the report all show its text."""
+    frames = tuple(
+        frame(Status.FAIL, name.replace(" ", "_").replace("'", ""), explanation=why)
+        for name, why in TOLD_AS_A_ROTATION.items()
+    )
+    run = RunResult(
+        command="check",
+        scenes=(SceneResult(scene="s", script="", frames=frames, declared=len(frames)),),
+        provenance=None,
+    )
+    for result in frames:
+        assert result.explanation is not None
+        assert result.line().endswith(f"  {result.explanation.text()}")
+    golden_data.assert_matches_document(run_to_json(run), "results-told-as-a-rotation.json")
+
+
+def test_an_unchanged_input_and_a_pose_difference_blame_the_code() -> None:
+    regression = TOLD_AS_A_ROTATION["a code regression turns and moves the cube"]
+    assert regression.text().startswith(
+        "inputs unchanged: the pose differs, so the difference comes from the code; "
+        "the render shows the cube turned 0.50° about (0.30, −0.80, 0.52) and its centre "
+        "moved by (0.003, 0.000, −0.004) from the golden's pose; moved: cube"
+    )
+    recoloured = TOLD_AS_A_ROTATION["the golden's pose in other colours"]
+    assert recoloured.text().startswith(
+        "inputs unchanged: the difference comes from the code or the renderer; "
+        "the render shows the cube in the golden's pose (within 0.001° and 0.0001)"
+    )
+
+
+def test_the_pose_record_holds_the_figures_and_the_frame_it_shows() -> None:
+    off_by_one = TOLD_AS_A_ROTATION["a sequence off by one shows another frame's golden"].pose
+    assert off_by_one is not None
+    assert off_by_one.to_dict() == {
+        "angle_deg": 15.0,
+        "axis": [0.4364, 0.8729, 0.2182],
+        "centre_offset": [0.006, -0.015, 0.048],
+        "offset_bound": 0.0,
+        "same_pose": False,
+        "matches_frame": "spin/inside_030",
+    }
+    assert off_by_one.text().endswith("; it shows the pose of spin/inside_030's golden")
+    assert told(None).to_dict()["pose"] is None
 
 
 # --------------------------------------------------------------- regeneration
@@ -392,7 +492,7 @@ def test_scene_record_ends_with_its_description_exemptions_and_declaration_line(
     script = tmp_path / "s.py"
     script.write_text('"""What s shows."""\n\nfrom x import y\n\nSCENE = y(\n    name="s",\n)\n')
     record = SceneResult(scene="s", script=str(script), description="What s shows.").to_dict()
-    assert list(record)[-3:] == ["description", "exempt", "line"]
+    assert list(record)[-4:] == ["description", "exempt", "agreement_exempt", "line"]
     assert record["line"] == 5  # the SCENE = line
     assert SceneResult(scene="s", script=str(tmp_path / "gone.py")).to_dict()["line"] == 1
     assert record["description"] == "What s shows."

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 from harness.judge.compare import Metrics
+from harness.judge.explain import Explanation, Moved, PoseChange
+from harness.judge.pose import PoseTolerance
 from harness.results.model import (
     CheckResult,
     Evidence,
@@ -150,3 +153,33 @@ def test_a_results_document_prints_as_its_run_does_but_for_where_measured_checks
         "1 measured check (not judged): shown in the report",
     ]
     assert printed[-1] == "1 measured check (not judged): shown with --verbose"
+
+
+def test_a_checks_one_line_form_labels_its_images_by_the_images_they_are() -> None:
+    """The pytest plugin's line of a check, like its details: no ``golden=`` for either."""
+    line = failed_check().line()
+    assert line.endswith("  difference0:direct=1.png  difference0:difference=2.png  diff=d.png")
+    assert "golden=" not in line
+    assert "actual=" not in line
+    same = replace(failed_check(), second=ImageRef("difference0", "direct")).line()
+    assert "difference0:direct (first)=1.png  difference0:direct (second)=2.png" in same
+
+
+def test_a_failure_told_as_a_rotation_says_so_in_its_details() -> None:
+    pose = PoseChange(
+        angle_deg=0.5,
+        axis=(0.3, -0.8, 0.52),
+        centre_offset=(0.003, 0.0, -0.004),
+        offset_bound=0.0,
+        tolerance=PoseTolerance(rotation_deg=1e-3, centre=1e-4),
+    )
+    why = Explanation(inputs_recorded=True, moved=Moved.CUBE, cube_pixels=536, pose=pose)
+    frame = replace(failed_frame(), explanation=why)
+    lines = problem_lines(frame)
+    assert lines[2] == (
+        "        inputs unchanged: the pose differs, so the difference comes from the code; "
+        "the render shows the cube turned 0.50° about (0.30, −0.80, 0.52) and its centre "
+        "moved by (0.003, 0.000, −0.004) from the golden's pose; moved: cube "
+        "(pixels failing on colour, coverage or depth: 536 on the cube)"
+    )
+    assert record_problem_lines(json.loads(json.dumps(frame.to_dict()))) == lines

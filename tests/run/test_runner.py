@@ -433,3 +433,69 @@ def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
             if not rejections(image, golden, scene.tolerance):
                 wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} passes")
     assert wrong == []
+
+
+# ----------------------------------------------------- what the results record of a scene
+def test_a_scenes_agreement_exemptions_reach_its_results(project: Project) -> None:
+    source = FAKE_SCENE.format(name="one", angles=[0, 40], axis=(1.0, 2.0, 0.5), checks="None")
+    source = source.replace(
+        "    checks=None,", '    checks=None,\n    agreement_exempt={"a040": "why"},'
+    )
+    (project.scenes / "one.py").write_text(source, encoding="utf-8")
+    store, renderer = GoldenStore(project.golden), FakeRenderer()
+    updated = run_update(load_suite(project.scenes), [], store, renderer)
+    assert updated.scenes[0].agreement_exempt == {"a040": "why"}
+    checked = run_check(load_suite(project.scenes), [], store, renderer, None)
+    assert checked.scenes[0].agreement_exempt == {"a040": "why"}
+    assert checked.scenes[0].to_dict()["agreement_exempt"] == {"a040": "why"}
+
+
+LFS_POINTER = (
+    "version https://git-lfs.github.com/spec/v1\n"
+    "oid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\n"
+    "size 1234\n"
+)
+
+
+@pytest.mark.parametrize("damaged", ["a040.png", "a040.depth.exr"])
+def test_a_golden_that_is_a_git_lfs_pointer_gets_no_regenerate_hint(
+    project: Project, damaged: str
+) -> None:
+    """``update`` would write a new image over the pointer, and with it the LFS object:
+    the message says to fetch it, and nothing else."""
+    write_fake_scene(project, "one", [0, 40])
+    store, renderer = GoldenStore(project.golden), FakeRenderer()
+    run_update(load_suite(project.scenes), [], store, renderer)
+    (project.golden / "one" / damaged).write_text(LFS_POINTER)
+    result = run_check(load_suite(project.scenes), [], store, renderer, None, verify=True)
+    frame = result.scenes[0].frames[1]
+    assert frame.status == Status.ERROR
+    assert frame.message.endswith(
+        "is a Git LFS pointer, not an image: fetch it with `git lfs pull`"
+    )
+    assert "regenerate" not in frame.message
+    (project.golden / "one" / damaged).write_text("not an image at all\n")
+    other = run_check(load_suite(project.scenes), [], store, renderer, None, verify=True)
+    assert "; regenerate with: harness update one/a040" in other.scenes[0].frames[1].message
+
+
+def test_a_passing_check_reads_no_pose(project: Project) -> None:
+    """Only a failing frame pays for its pose: a passing check never imports the module."""
+    project.write_scene("tiny", [0, 40])
+    assert main(["update", *project.args()]) == 0
+    code = f"""
+import sys
+from harness.cli import main
+status = main(["check", "--scenes", {str(project.scenes)!r}, "--golden", {str(project.golden)!r},
+               "--out", {str(project.out)!r}])
+print(status, "harness.judge.pose" in sys.modules)
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    assert done.stdout.splitlines()[-1] == "0 False", done.stdout + done.stderr

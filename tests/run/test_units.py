@@ -82,3 +82,16 @@ def test_reassembly_orders_frames_as_declared_and_checks_as_they_fall_due() -> N
     ]  # fmt: skip
     assert result.notes == ("made elsewhere",)
     assert result.error == ""
+
+
+def test_reassembly_keeps_the_scenes_exemptions() -> None:
+    whole = Scene(
+        name="s",
+        frames=[pose(n, i) for i, n in enumerate("abc")],
+        exempt={"a": "leaves the view on purpose"},
+        agreement_exempt={"b": "its euler path is a known gimbal case"},
+    )
+    result = reassemble(whole, "x.py", [SceneResult(scene="s", script="x.py", frames=())])
+    assert result.exempt == {"a": "leaves the view on purpose"}
+    assert result.agreement_exempt == {"b": "its euler path is a known gimbal case"}
+    assert result.to_dict()["agreement_exempt"] == {"b": "its euler path is a known gimbal case"}

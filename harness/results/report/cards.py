@@ -5,6 +5,8 @@ template recomputes a verdict.  Cards come in the order a person needs them
 (:data:`ORDER`): failures, flaky frames, errors, missing goldens, measured checks, then
 passes; within a status, in the order the run produced them.  Only frames
 and checks that did not pass carry images; a pass is a name and a status.
+Each scene with a failure told as a rotation gets a plot of its frames' pose
+errors (:mod:`harness.results.report.pose_plot`), whose points link to the cards.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from harness.results.labels import check_name, record_label
 from harness.results.report.explanations import ExplanationView, explanation_view
 from harness.results.report.metric_rows import MetricRow, metric_rows
 from harness.results.report.panes import Images, Link, Picture, images_for
+from harness.results.report.pose_plot import PlottedFrame, ScenePlot, scene_plots
 from harness.results.report.sources import ResultsFile
 
 ORDER = ("fail", "flaky", "error", "missing", "measured", "pass")
@@ -67,6 +70,7 @@ class Report:
     sources: tuple[SourceView, ...]
     counts: tuple[tuple[str, tuple[tuple[str, int], ...]], ...]
     scenes: tuple[str, ...]
+    plots: tuple[ScenePlot, ...] = ()  # the pose errors of each scene told as a rotation
 
     @property
     def shown(self) -> tuple[Card, ...]:
@@ -82,7 +86,8 @@ def build_view(files: Iterable[ResultsFile], link: Link, picture: Picture) -> Re
     """Cards of every result in ``files``; a frame or check in two files is a usage error."""
     files = list(files)
     check_unique(files)
-    cards = [card for file in files for card in _cards(file, link, picture)]
+    cards = _linked([card for file in files for card in _cards(file, link, picture)])
+    plots = scene_plots(_frames_by_scene(cards))  # in the order the runs list them
     rank = {status: index for index, status in enumerate(ORDER)}
     cards.sort(key=lambda c: rank.get(c.status, len(ORDER)))
     return Report(
@@ -90,7 +95,38 @@ def build_view(files: Iterable[ResultsFile], link: Link, picture: Picture) -> Re
         sources=tuple(_source_view(file) for file in files),
         counts=_counts(cards),
         scenes=tuple(sorted({c.scene for c in cards})),
+        plots=plots,
     )
+
+
+def _frames_by_scene(cards: list[Card]) -> list[tuple[str, list[PlottedFrame]]]:
+    """Each scene's frame cards, in the order the results list them, as the plot takes them."""
+    scenes: dict[str, list[PlottedFrame]] = {}
+    for card in cards:
+        if card.kind == "frame":
+            scenes.setdefault(card.scene, []).append(
+                PlottedFrame(
+                    name=card.name,
+                    card_id=card.id,
+                    status=card.status,
+                    pose=card.explanation.pose if card.explanation else None,
+                )
+            )
+    return list(scenes.items())
+
+
+def _linked(cards: list[Card]) -> list[Card]:
+    """The cards, each pose that shows another frame's golden linked to that frame's card."""
+    ids = {f"{c.scene}/{c.name}": c.id for c in cards if c.kind == "frame"}
+    linked = []
+    for card in cards:
+        why = card.explanation
+        pose = why.pose if why else None
+        if why is not None and pose is not None and pose.matches_frame in ids:
+            pose = replace(pose, matches_id=ids[pose.matches_frame])
+            card = replace(card, explanation=replace(why, pose=pose))
+        linked.append(card)
+    return linked
 
 
 def check_unique(files: Iterable[ResultsFile]) -> None:

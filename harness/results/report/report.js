@@ -1,4 +1,4 @@
-// harness report: filters, keyboard, flip, swipe, onion skin, zoom, copy. No network.
+// harness report: filters, keyboard, flip, swipe, onion skin, zoom, copy, plot links. No network.
 // Every handler is delegated from the document, so a page of thousands of cards
 // costs nothing to start.
 "use strict";
@@ -121,6 +121,25 @@
     area.remove();
     return done ? Promise.resolve() : Promise.reject(new Error("copy refused"));
   }
+
+  // A link to a card (a plot's point, a pose's other frame) shows it, filters or not:
+  // a pass sits in the closed list of passes, which opens.
+  document.addEventListener("click", (event) => {
+    const link = event.target.closest('a[href^="#r-"]');
+    if (!link) return;
+    const card = document.getElementById(decodeURIComponent(link.getAttribute("href").slice(1)));
+    if (!card) return;
+    event.preventDefault();
+    const list = card.closest("details");
+    if (list) list.open = true;
+    card.hidden = false;
+    if (current) current.classList.remove("current");
+    current = card;
+    card.classList.add("current");
+    history.pushState(null, "", "#" + card.id);
+    card.scrollIntoView({ block: "start" });
+    window.scrollBy(0, -document.querySelector("header.top").offsetHeight);
+  });
 
   document.addEventListener("click", (event) => {
     const button = event.target.closest("button.copy");

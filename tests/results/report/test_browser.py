@@ -269,3 +269,40 @@ def test_metacharacters_show_literally_and_inject_nothing(visit: Visit) -> None:
     assert page.locator("main b, main i, header i").count() == 0
     assert page.title() != "pwned"
     assert HOSTILE_FILE in page.locator("#filter-scene").inner_text()
+
+
+def test_the_pose_plot_is_drawn_and_its_points_open_the_cards(visit: Visit) -> None:
+    page = visit.page
+    plot = page.locator('.pose-plot[data-scene="tiny"]')
+    assert plot.count() == 1  # tiny/a040 failed, told as a rotation; no other scene was
+    assert page.locator(".pose-plot").count() == 1
+    svg = plot.locator("svg")
+    svg.scroll_into_view_if_needed()
+    box = svg.bounding_box()
+    assert box["width"] > 100
+    assert box["height"] > 100
+    drawn = visit.pixels(svg)
+    red = (drawn[..., 0] > 150) & (drawn[..., 1] < 90) & (drawn[..., 2] < 90)
+    green = (drawn[..., 1] > 90) & (drawn[..., 0] < 90) & (drawn[..., 2] < 90)
+    assert red.sum() > 40  # a040's points and a090's crosses, in the failure's red
+    assert green.sum() > 20  # a000's points, passing, at zero
+    points = plot.locator("a.point")
+    hrefs = [points.nth(i).get_attribute("href") for i in range(points.count())]
+    frames = ["#r-frame--tiny--a000", "#r-frame--tiny--a040", "#r-frame--tiny--a090"]
+    assert hrefs == frames * 2  # in frame order, in both panels: the turn's and the centre's
+    assert page.evaluate(
+        "ids => ids.every(id => document.getElementById(id.slice(1)) !== null)", hrefs
+    )
+    assert plot.locator("a.point.unknown").count() == 2  # a090: no pose recovered
+    header = page.locator("header.top").bounding_box()["height"]
+    plot.locator('a.point[href="#r-frame--tiny--a040"] circle').first.click()
+    assert page.evaluate("location.hash") == "#r-frame--tiny--a040"
+    assert visit.current() == "tiny/a040"
+    top = visit.card("tiny/a040").bounding_box()["y"]
+    assert header - 2 <= top < 900  # scrolled to the card, below the sticky header
+    svg.scroll_into_view_if_needed()
+    assert page.locator("#passes").get_attribute("open") is None
+    plot.locator('a.point[href="#r-frame--tiny--a000"] circle').last.click()
+    assert page.locator("#passes").get_attribute("open") is not None  # a pass's card opens
+    assert visit.current() == "tiny/a000"
+    assert page.locator(".card.current").is_visible()

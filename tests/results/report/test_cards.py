@@ -220,3 +220,56 @@ def test_a_measured_check_shows_both_images_and_explains_nothing(tmp_path: Path)
     assert card.images.both
     assert card.images.boxes == ()  # measuring is not failing: nothing to explain
     assert not card.images.depth
+
+
+def pose(angle: float, offset: list[float] | None, **extra: Any) -> dict[str, Any]:
+    """An ``explanation`` told as a rotation, as results.json records it."""
+    told = {"angle_deg": angle, "axis": [0.0, 1.0, 0.0], "centre_offset": offset}
+    return {"text": "told", "pose": {**told, "offset_bound": 0.0, **extra}}
+
+
+def test_each_scene_told_as_a_rotation_gets_a_plot_in_frame_order() -> None:
+    doc = document(
+        scene(
+            "seq",
+            [
+                frame("seq", "f0", "pass"),
+                frame("seq", "f1", "fail", explanation=pose(15.0, [0.0, 0.0, 0.01])),
+                frame("seq", "f2", "fail", explanation={"text": "no pose"}),
+                frame("seq", "f3", "fail", explanation=pose(5.0, None, matches_frame="seq/f0")),
+            ],
+        ),
+        scene("plain", [frame("plain", "g", "fail", explanation={"text": "no pose"})]),
+    )
+    report = view(results("out", doc))
+    (plot,) = report.plots  # none for a scene no failure of which was told as a rotation
+    assert plot.scene == "seq"
+    angle, centre = plot.panels
+    ids = [f"#r-frame--seq--f{i}" for i in range(4)]
+    assert [p.href for p in angle.points] == ids == [p.href for p in centre.points]
+    assert [p.told for p in angle.points] == [True, True, False, True]
+    assert [p.told for p in centre.points] == [True, True, False, False]  # f3: not compared
+    assert angle.points[0].y == angle.baseline  # a pass at zero
+    assert angle.points[1].y == angle.top  # the largest turn at the top
+    assert angle.points[3].y == pytest.approx(
+        angle.baseline - (angle.baseline - angle.top) / 3, abs=0.01
+    )
+    assert angle.largest == "15°"
+    assert angle.path.count("M") == 2  # the line breaks at f2, which has no figure
+    assert [p.x for p in angle.points] == sorted(p.x for p in angle.points)
+    assert "turned 15°" in angle.points[1].title
+    card = next(c for c in report.cards if c.name == "f3")
+    assert card.explanation is not None
+    assert card.explanation.pose is not None
+    assert card.explanation.pose.matches_id == "r-frame--seq--f0"  # links to f0's card
+    assert card.explanation.pose.centre_offset == ""
+
+
+def test_a_two_face_bound_is_drawn_as_a_bar() -> None:
+    told = pose(1.0, [0.0, -0.001, 0.003], offset_bound=0.0064)
+    report = view(results("out", document(scene("t", [frame("t", "f", "fail", explanation=told)]))))
+    (plot,) = report.plots
+    point = plot.panels[1].points[0]
+    assert point.low == plot.panels[1].baseline  # |offset| − bound < 0: the bar starts at zero
+    assert point.high == plot.panels[1].top
+    assert "± 0.0064" in point.title

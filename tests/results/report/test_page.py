@@ -103,3 +103,20 @@ def test_a_self_contained_page_is_one_file(run: Path, tmp_path: Path) -> None:
     assert [a.get("src") for t, a in page.tags if t == "script"] == [None]
     assert not [a for t, a in page.tags if t == "link"]
     assert [t for t, _ in page.tags].count("style") == 1
+
+
+def test_the_pose_plot_is_drawn_in_the_page_and_every_point_links_to_a_card(run: Path) -> None:
+    page = Page(build_report([read_results(run)], run).read_text())
+    (plot,) = [a for t, a in page.tags if t == "figure" and "pose-plot" in (a.get("class") or "")]
+    assert plot["data-scene"] == "tiny"
+    svgs = [a for t, a in page.tags if t == "svg" and a.get("role") == "img"]
+    assert [a["aria-label"] for a in svgs] == ["pose error of tiny's frames"]
+    ids = {a.get("id") for _, a in page.tags}
+    points = [
+        a["href"] or "" for t, a in page.tags if t == "a" and "point" in (a.get("class") or "")
+    ]
+    assert len(points) == 6  # tiny's three frames, in the turn's panel and the centre's
+    assert all(href.startswith("#") and href[1:] in ids for href in points)
+    pose = next(a for t, a in page.tags if t == "table" and a.get("class") == "pose")
+    assert pose is not None  # tiny/a040's card tells its turn
+    assert "1° about " in "".join(page.text)
