@@ -266,12 +266,13 @@ def audit_frame(
 def pose_check(image: RenderedImage, transform: FloatArray, backend: str) -> PoseCheck | None:
     """The pose ``image`` shows against the one ``transform`` describes, by ``backend``'s
     tolerance (:data:`~harness.judge.pose.AGREEMENT`); ``None`` for a backend not named there."""
-    from harness.judge.pose import AGREEMENT, agreement, cube_pose, read_pose
+    from harness.judge.pose import AGREEMENT, agreement, cube_pose, read_pose, stage_camera
 
     tolerance = AGREEMENT.get(backend)
     if tolerance is None:
         return None
-    read, known = read_pose(image.color, image.depth), cube_pose(transform)
+    read = read_pose(image.color, image.depth, camera=stage_camera(backend))
+    known = cube_pose(transform)
     found = agreement(read, known)
     return PoseCheck(
         agreement=found,

@@ -355,6 +355,7 @@ def explain_failure(
             actual,
             golden,
             AGREEMENT.get(renderer.backend),
+            backend=renderer.backend,
             others={
                 f"{scene_name}/{name}": transform
                 for name, transform in (golden_transforms or {}).items()
@@ -370,6 +371,7 @@ def pose_change(
     tolerance: PoseTolerance | None,
     *,
     others: Mapping[str, FloatArray],
+    backend: str = "osmesa",
 ) -> PoseChange | None:
     """The difference of the two images' poses, read back from their pixels; ``None``
     without a ``tolerance`` (a backend whose frames are not read) or where either image
@@ -379,7 +381,7 @@ def pose_change(
 
     if tolerance is None:
         return None
-    mine, theirs = _read(actual), _read(golden)
+    mine, theirs = _read(actual, backend), _read(golden, backend)
     if mine is None or theirs is None or mine.rotation is None or theirs.rotation is None:
         return None
     difference = pose_difference(mine, theirs)
@@ -420,12 +422,13 @@ def golden_transforms(
     return found
 
 
-def _read(image: RenderedImage) -> ReadPose | None:
-    """The image's pose, ``None`` where its depth is not the stage's (a foreign file)."""
-    from harness.judge.pose import read_pose
+def _read(image: RenderedImage, backend: str) -> ReadPose | None:
+    """The image's pose as ``backend`` draws the stage (the goldens judged by their own
+    backend's rule are taken to be its too), ``None`` where its depth is not the stage's."""
+    from harness.judge.pose import read_pose, stage_camera
 
     try:
-        return read_pose(image.color, image.depth)
+        return read_pose(image.color, image.depth, camera=stage_camera(backend))
     except ValueError:
         return None
 

@@ -18,7 +18,7 @@ faces are named by their model normal, ``"+x"`` … ``"-z"``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numpy as np
@@ -44,6 +44,7 @@ __all__ = [
     "cube_pose",
     "pose_difference",
     "read_pose",
+    "stage_camera",
 ]
 
 #: A turn smaller than this has no axis worth stating: a frame's rotation is
@@ -78,7 +79,7 @@ class PoseTolerance:
 #: closely the audit demands it match the pose the frame's transform describes.
 #: OSMesa (llvmpipe) draws every pixel by its centre; EGL's MSAA blends the edges the
 #: centre along a shared edge is read from, so it is allowed three times the rotation
-#: and 2e-3 of the centre (issue 25's allowance; not yet measured on a GPU).  A backend
+#: and 2e-3 of the centre.  A backend
 #: not named here (a test's fake) does not draw the stage's camera view: its frames'
 #: poses are not read.
 AGREEMENT = {
@@ -97,6 +98,13 @@ class Camera:
     yfov: float
     znear: float
     zfar: float
+    #: Where in its pixel a depth was sampled, from the pixel's centre, in pixels (x to
+    #: the right, y down the rows): (0, 0) where each pixel is drawn by its centre.
+    depth_sample: tuple[float, float] = (0.0, 0.0)
+    #: How far, in pixels, a face's edge may lie from the centre of a pixel that shows it:
+    #: vertex snapping's only, where pixels are drawn by their centres; under MSAA a pixel
+    #: the face only partly covers may show it.
+    edge_slack_px: float = _SNAP_PX
 
 
 #: The stage's camera, from :mod:`harness.render.stage`'s own constants.
@@ -106,6 +114,16 @@ STAGE_CAMERA = Camera(
     znear=stage.Z_NEAR,
     zfar=stage.Z_FAR,
 )
+#: Under 4× MSAA the depth read back is the first sample's, which the standard pattern
+#: puts at (0.375, 0.125) of the pixel from its lower-left corner; OSMesa samples centres.
+#: A face may show in a pixel it covers only partly, up to a pixel from its edge.
+MSAA_CAMERA = replace(STAGE_CAMERA, depth_sample=(-0.125, 0.375), edge_slack_px=1.0)
+MSAA_BACKENDS = frozenset({"egl"})
+
+
+def stage_camera(backend: str) -> Camera:
+    """The stage's camera as ``backend`` samples its depth and covers its edges."""
+    return MSAA_CAMERA if backend in MSAA_BACKENDS else STAGE_CAMERA
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -397,7 +415,9 @@ def read_pose(
         for k in seen
     ]
     outside = ~drawn | ((labels >= 0) & ~np.isin(labels, seen))
-    bracket = _bracket(rays @ to_world.T, eye, normals, centre, edge, inside, outside)
+    bracket = _bracket(
+        rays @ to_world.T, eye, normals, centre, edge, inside, outside, camera.edge_slack_px
+    )
     if bracket is None:
         return ReadPose(
             faces=tuple(fits), rotation=rotation, centre=None, unknown_centre_axes=edge[None, :]
@@ -492,8 +512,9 @@ def _rays(camera: Camera, size: tuple[int, int], window: Window) -> FloatArray:
     to z = −1, so that a pixel's point is its depth times its ray."""
     width, height = size
     tan = math.tan(camera.yfov / 2)
-    x = (2 * (np.arange(width)[window[1]] + 0.5) / width - 1) * tan * width / height
-    y = (1 - 2 * (np.arange(height)[window[0]] + 0.5) / height) * tan
+    dx, dy = camera.depth_sample
+    x = (2 * (np.arange(width)[window[1]] + 0.5 + dx) / width - 1) * tan * width / height
+    y = (1 - 2 * (np.arange(height)[window[0]] + 0.5 + dy) / height) * tan
     rays = np.empty((len(y), len(x), 3))
     rays[..., 0], rays[..., 1], rays[..., 2] = x[None, :], y[:, None], -1.0
     return rays
@@ -538,6 +559,7 @@ def _bracket(
     edge: FloatArray,
     inside: list[NDArray[np.bool_]],
     outside: NDArray[np.bool_],
+    slack_px: float,
 ) -> tuple[float, float] | None:
     """The positions along ``edge``, from ``centre``, that two seen faces' pixels allow
     the centre: ``(low, high)``, or ``None`` where an end of the faces is not bracketed.
@@ -555,7 +577,7 @@ def _bracket(
             reach = (float(normal @ (centre - eye)) + _HALF) / (world_rays @ normal)
             relative = eye - centre + reach[..., None] * world_rays
             t = relative @ edge
-            slack = np.hypot(*np.gradient(t)) * _SNAP_PX
+            slack = np.hypot(*np.gradient(t)) * slack_px
         pixels = np.stack([t - slack, t, t + slack], axis=-1)
         inner.append(pixels[inside[i]])
         beside = outside & (reach > 0) & (np.abs(relative @ across) < _HALF - _SIDE_MARGIN)
@@ -569,4 +591,6 @@ def _bracket(
         return None
     low = max(float(t_in[:, 0].max()), float(below[:, 0].max()) + 2 * _HALF) - _HALF
     high = min(float(above[:, 2].min()), float(t_in[:, 2].min()) + 2 * _HALF) - _HALF
-    return min(low, high), max(low, high)  # crossed only where pixels are blended (MSAA)
+    if low > high:  # pixels that contradict each other (blended ones, under MSAA): the
+        return None  # centre along the edge is not told
+    return low, high

@@ -129,8 +129,8 @@ def _set(value: object, *path: str | int) -> Callable[[Any], None]:
             "scenes[1].frames[1].metrics.ssim: expected a number, found the string '0.99'",
         ),
         (
-            _delete("scenes", 1, "checks", 1, "metrics", "rms"),
-            "scenes[1].checks[1].metrics.rms: missing",
+            _delete("scenes", 1, "checks", 6, "metrics", "rms"),
+            "scenes[1].checks[6].metrics.rms: missing",
         ),
         (
             _set(7, "scenes", 1, "frames", 3, "evidence", "actual"),

@@ -209,7 +209,7 @@ def test_update_then_check_round_trips(project: Project) -> None:
     assert [f.update for f in made.scenes[0].frames] == [UpdateOutcome.ADDED] * 3
     manifest = store.manifest("one")
     assert manifest is not None
-    assert manifest.provenance == FAKE_PROVENANCE.to_dict()
+    assert manifest.provenance == FAKE_PROVENANCE.renderer()  # nothing of the machine
     checked = run_check(load_suite(project.scenes), [], store, renderer, None)
     assert checked.exit_code == EXIT_OK
     assert all(f.status == Status.PASS and f.fast_path for f in checked.scenes[0].frames)
@@ -239,7 +239,9 @@ def test_update_refuses_a_new_scene_whose_check_fails(project: Project) -> None:
     assert scene.notes == (
         "goldens not written: every frame must render, pass the audit, and every check must hold",
     )
-    assert [c.status for c in scene.checks] == [Status.FAIL]
+    differs = [c for c in scene.checks if c.expect == "differ"]
+    assert [c.status for c in differs] == [Status.FAIL]
+    assert all(c.status == Status.PASS for c in scene.checks if c not in differs)
     assert not (project.golden / "one").exists()
     assert result.exit_code == EXIT_FAILED
 

@@ -39,7 +39,11 @@ def test_a_sub_scene_keeps_the_scene_and_only_the_checks_among_its_frames() -> N
     whole = scene([agree("a", "b"), agree("c", "d"), measure("b", "a:euler")])
     part = sub_scene(whole, ["b", "a"])
     assert [f.name for f in part.frames] == ["a", "b"]
-    assert [(c.first, c.second) for c in part.checks or ()] == [("a", "b"), ("b", "a:euler")]
+    pairs = [(c.first, c.second) for c in part.checks or ()]
+    declared = {("a", "b"), ("c", "d"), ("b", "a:euler")}
+    assert [pair for pair in pairs if pair in declared] == [("a", "b"), ("b", "a:euler")]
+    defaults = {pair for pair in pairs if pair not in declared}
+    assert {first for first, _ in defaults} == {"a", "b"}  # their representations still agree
     assert (part.name, part.size, part.tolerance) == (whole.name, whole.size, whole.tolerance)
 
 

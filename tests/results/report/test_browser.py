@@ -232,7 +232,7 @@ def test_the_copied_accept_command_is_exactly_the_command(visit: Visit, report: 
     out = report.parent
     assert shlex.split(copied) == [
         *("harness", "accept", "--from", str(out), "tiny/a040"),
-        *("--golden", str(out.parent / "golden")),
+        *("--scenes", str(out.parent / "scenes"), "--golden", str(out.parent / "golden")),
     ]
     assert copied == visit.card("tiny/a040").locator(".accept-command").inner_text()
 

@@ -177,7 +177,7 @@ def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> 
     assert images.crop.left <= largest.left
     assert shlex.split(card.accept_command) == [
         *("harness", "accept", "--from", str(project.out), "tiny/a040"),
-        *("--golden", str(project.golden)),
+        *("--scenes", str(project.scenes), "--golden", str(project.golden)),
     ]
     assert card.explanation is not None
     assert card.explanation.text.startswith("inputs changed: axis_angle.angle_deg 40 → 41")

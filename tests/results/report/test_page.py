@@ -47,7 +47,7 @@ def test_cards_come_in_order_with_the_failures_first(run: Path) -> None:
         ("missing", "contradiction/a"),
         *[("pass", name) for name in _passes(page)],
     ]
-    assert len(_passes(page)) == 10  # one frame of tiny, nine checks
+    assert len(_passes(page)) == 12  # tiny's a000, and eleven agreements of both scenes
     passes = next(a for t, a in page.tags if a.get("id") == "passes")
     assert passes is not None
     assert "open" not in passes
