@@ -68,6 +68,7 @@ def test_list_shows_the_first_line_of_each_description(
 
 
 # --------------------------------------------------------------- check
+@pytest.mark.slow
 def test_check_passes_on_the_committed_goldens(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
@@ -515,6 +516,7 @@ def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 # -------------------------------------------------------------- audit
+@pytest.mark.slow
 def test_audit_proves_every_committed_golden_shows_its_pose_and_prints_each_scenes_worst(
     capsys: pytest.CaptureFixture[str], suite: Suite
 ) -> None:
@@ -576,6 +578,7 @@ def test_internal_errors_are_one_line_not_a_traceback(
 
 
 # ---------------------------------------------------------------- the end of the process
+@pytest.mark.slow
 def test_the_command_ends_its_process_with_main_s_status_and_all_of_its_output(
     project: Project, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -687,6 +690,7 @@ def write_pair(project: Project, check: str) -> None:
     )
 
 
+@pytest.mark.slow
 def test_check_never_loads_scipy_stats(project: Project, tmp_path: Path) -> None:
     write_pair(project, "differ")
     argv = ["check", *project.args("--out", str(project.out))]
@@ -714,6 +718,7 @@ def _made_here(capsys: pytest.CaptureFixture[str], project: Project) -> None:
     assert project.snapshot() == committed
 
 
+@pytest.mark.slow
 def test_deleted_goldens_are_recreated_byte_for_byte(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:
@@ -731,6 +736,7 @@ def test_deleted_goldens_are_recreated_byte_for_byte(
     assert project.snapshot() == made
 
 
+@pytest.mark.slow
 def test_update_of_an_unchanged_tree_changes_no_byte(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:

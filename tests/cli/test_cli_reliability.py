@@ -16,6 +16,8 @@ import pytest
 from harness.cli import main
 from tests.conftest import Project
 
+pytestmark = pytest.mark.slow  # child processes, killed and interrupted on purpose
+
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
     status = main(list(argv))

@@ -152,6 +152,7 @@ def test_a_tolerance_that_passes_everything_is_insensitive() -> None:
     )
 
 
+@pytest.mark.slow
 def test_every_committed_frame_is_trusted(suite: Suite, store: GoldenStore) -> None:
     """Each scene's manifest records the audit of every frame it holds, as ``update`` ran it."""
     for loaded in suite.scenes:
@@ -456,6 +457,7 @@ SCENE = Scene(
 '''
 
 
+@pytest.mark.slow
 def test_a_new_scene_updates_and_passes_the_suites_own_tests(
     capsys: pytest.CaptureFixture[str], project: Project
 ) -> None:

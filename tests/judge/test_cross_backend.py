@@ -142,6 +142,7 @@ print(json.dumps({"status": status, "caught": caught, "made": made, "variant": v
 """
 
 
+@pytest.mark.slow
 def test_egl_passes_the_osmesa_goldens_catches_a_fifth_of_a_degree_and_keeps_a_variant(
     tmp_path: Path,
 ) -> None:

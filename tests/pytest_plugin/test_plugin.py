@@ -17,6 +17,8 @@ import pytest
 from harness.cli import main
 from tests.conftest import TINY_SCENE, comparable
 
+pytestmark = pytest.mark.slow  # each test runs pytest again in a child process
+
 TEST_FILE = """
 def test_golden(harness_frame):
     harness_frame.assert_ok()

@@ -88,6 +88,7 @@ def test_a_render_reads_the_depth_pyrender_reads(gl: PyrenderRenderer) -> None:
     assert any(0.0 < c < 0.01 for c in coverage)  # the marker alone
 
 
+@pytest.mark.slow
 def test_egl_framebuffers_read_the_depth_pyrender_reads() -> None:
     """pyrender's own framebuffers (EGL's path), in a fresh process: the backend is fixed
     when OpenGL is first imported."""

@@ -147,6 +147,7 @@ EGL_PROBE = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 def test_egl_backend_differs_from_osmesa_goldens_only_along_edges() -> None:
     """Mesa's software EGL renders with 4× MSAA; OSMesa does not.  Run in a fresh
     process: the backend is fixed when OpenGL is first imported."""

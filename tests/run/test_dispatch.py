@@ -184,6 +184,7 @@ def test_a_render_process_that_dies_makes_only_its_scene_errors(
     assert "Traceback" not in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_a_render_that_hangs_is_its_scenes_error_after_the_timeout(
     project: Project, capsys: pytest.CaptureFixture[str], jobs: str

@@ -78,6 +78,7 @@ def test_pasted_create_and_accept_hints_work(
     capsys.readouterr()
 
 
+@pytest.mark.slow
 def test_python_m_harness_hints_name_python_m_harness_and_run(project: Project) -> None:
     """The real thing: ``python -m harness`` in a shell, and its hint pasted into a shell."""
     project.write_scene("tiny", [0])

@@ -68,6 +68,7 @@ def test_re_render_passes_on_the_fast_path(suite: Suite, store: GoldenStore) -> 
     assert all(c.status == Status.PASS and c.identical for c in result.checks)
 
 
+@pytest.mark.slow
 def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore) -> None:
     escaped = []
     for scene_name, frame_name in all_frames(suite):
@@ -83,6 +84,7 @@ def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore)
     assert escaped == []
 
 
+@pytest.mark.slow
 def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
     suite: Suite, store: GoldenStore
 ) -> None:
@@ -404,6 +406,7 @@ def noisy(image: RenderedImage, rng: np.random.Generator) -> RenderedImage:
     return RenderedImage(color=color, depth=(image.depth + wobble).astype(np.float32))
 
 
+@pytest.mark.slow
 def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
     suite: Suite, store: GoldenStore
 ) -> None:

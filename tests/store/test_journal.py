@@ -311,6 +311,7 @@ print(" ".join(sorted(seen)))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("trial", range(4))
 def test_two_concurrent_updates_and_a_check_never_see_a_torn_scene(
     tmp_path: Path, trial: int

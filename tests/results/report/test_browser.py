@@ -26,10 +26,13 @@ from tests.report_project import HOSTILE, HOSTILE_FILE, failing_run
 
 CHROMIUM = Path("/usr/bin/chromium")
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(),
-    reason=f"{CHROMIUM} is absent: install Debian's chromium (scripts/bootstrap.sh dev does)",
-)
+pytestmark = [
+    pytest.mark.slow,  # each test drives chromium
+    pytest.mark.skipif(
+        not CHROMIUM.exists(),
+        reason=f"{CHROMIUM} is absent: install Debian's chromium (scripts/bootstrap.sh dev does)",
+    ),
+]
 
 
 @pytest.fixture(scope="module")
