@@ -53,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
 
     selection = Selection.parse(args.scenes_selected)
     suite = load_selected(args.scenes, selection.scenes, args.backend, args.timeout)
-    for loaded in suite.scenes:
-        selection.check_frames_exist(loaded.scene.name, [f.name for f in loaded.scene.frames])
+    selection = selection.expanded(
+        {loaded.scene.name: [f.name for f in loaded.scene.frames] for loaded in suite.scenes}
+    )
     store = GoldenStore(args.golden)
     if args.variant:
         store = variant_store(store, args.backend)

@@ -182,7 +182,7 @@ def _plan(
 ) -> Plan:
     provenance = Provenance.from_dict(document["provenance"])
     scenes = {record["scene"]: record for record in document.get("scenes", [])}
-    _check_selection(selection, scenes, folder / RESULTS)
+    selection = _checked_selection(selection, scenes, folder / RESULTS)
     candidates: list[Candidate] = []
     refusals: list[str] = []
     notes: list[str] = []
@@ -302,11 +302,15 @@ def _audited(
     return replace(candidate, audit=audit.to_manifest())
 
 
-def _check_selection(selection: Selection, scenes: dict[str, Any], path: Path) -> None:
+def _checked_selection(selection: Selection, scenes: dict[str, Any], path: Path) -> Selection:
+    """The selection, its patterns expanded to the run's frames; a name the run does not
+    have is a usage error naming the file."""
     for name in selection.scenes:
         if name not in scenes:
             raise UsageError(f"{path}: no scene {name!r}; it has {', '.join(scenes) or 'none'}")
-        selection.check_frames_exist(name, [f["frame"] for f in scenes[name].get("frames", [])])
+    return selection.expanded(
+        {name: [f["frame"] for f in record.get("frames", [])] for name, record in scenes.items()}
+    )
 
 
 def _broken_checks(record: dict[str, Any], frame: str) -> list[str]:

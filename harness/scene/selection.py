@@ -1,15 +1,18 @@
 """Which scenes and frames a command works on: ``SCENE`` or ``SCENE/FRAME`` words.
 
 ``update`` and ``accept`` take both forms; a scene named on its own means all
-of its frames, whatever else names some of them.  :func:`needed_part` is what
+of its frames, whatever else names some of them.  A frame may be a shell-style
+pattern (``tumble/aa*``, ``spin/inside_0[34]?``), which :meth:`Selection.expanded`
+turns into the frames it matches.  :func:`needed_part` is what
 ``update SCENE/FRAME`` renders: the frames named, the frames their checks
 compare them with, and those checks.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from fnmatch import fnmatchcase
 
 from harness.errors import UsageError
 from harness.scene.scene import Check, Scene
@@ -51,6 +54,34 @@ class Selection:
         """The frames named in ``scene``; ``None`` when the whole scene is selected."""
         return self.frames.get(scene)
 
+    def expanded(self, known: Mapping[str, Sequence[str]]) -> Selection:
+        """This selection with each frame pattern replaced by the frames of ``known``
+        (scene → its frames) that it matches; a pattern that matches none, or a frame
+        name the scene does not have, is a usage error listing the frames it has."""
+        frames: dict[str, frozenset[str] | None] = {}
+        for scene, named in self.frames.items():
+            if named is None or scene not in known:
+                frames[scene] = named
+                continue
+            found: set[str] = set()
+            for word in sorted(named):
+                if _is_pattern(word):
+                    matches = {f for f in known[scene] if fnmatchcase(f, word)}
+                    if not matches:
+                        raise UsageError(
+                            f"{scene}/{word}: matches no frame of {scene!r}; "
+                            f"its frames: {', '.join(known[scene])}"
+                        )
+                    found |= matches
+                else:
+                    found.add(word)
+            frames[scene] = frozenset(found)
+        expanded = Selection(frames=frames)
+        for scene in frames:
+            if scene in known:
+                expanded.check_frames_exist(scene, known[scene])
+        return expanded
+
     def check_frames_exist(self, scene: str, known: Sequence[str]) -> None:
         """A frame named that ``scene`` does not have is a usage error listing those it has."""
         unknown = sorted((self.named(scene) or frozenset()) - set(known))
@@ -77,3 +108,7 @@ def needed_part(scene: Scene, frames: frozenset[str]) -> Scene:
     needed = set(frames) | {name for c in checks for name in (c.first, c.second)}
     needed = {name.partition(":")[0] for name in needed}
     return replace(scene, frames=[f for f in scene.frames if f.name in needed], checks=checks)
+
+
+def _is_pattern(word: str) -> bool:
+    return any(c in word for c in "*?[")

@@ -359,3 +359,16 @@ def test_an_evidence_file_that_is_a_git_lfs_pointer_is_named_as_one(
     assert f"REFUSED tiny/a040: {pointer} is a Git LFS pointer, not an image: " in out
     assert "fetch it with `git lfs pull`" in out
     assert project.snapshot() == before
+
+
+def test_accept_takes_a_shell_style_pattern_of_frames(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    regressed(project, capsys)
+    status, out, _ = run(capsys, *accept("tiny/a1*", project=project))
+    assert status == 0, out
+    assert "ADDED   tiny/a120" in out
+    assert "tiny/a040" not in out  # failing too, but not matched
+    status, _, err = run(capsys, *accept("tiny/z*", project=project))
+    assert status == 2
+    assert "tiny/z*: matches no frame of 'tiny'; its frames: a000, a040, a090, a120" in err

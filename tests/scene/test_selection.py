@@ -66,3 +66,28 @@ def test_needed_part_of_a_scene_exempting_a_frame_left_out() -> None:
     assert [f.name for f in part.frames] == ["a"]
     assert part.exempt == {"b": "clipped on purpose"}
     assert len(part.resolved_checks) == 3
+
+
+def test_a_frame_pattern_is_the_frames_it_matches() -> None:
+    from harness.scene.selection import Selection
+
+    known = {"tumble": ["aa_x90", "aa_y90", "eul_y90"], "spin": ["a", "b"]}
+    chosen = Selection.parse(["tumble/aa*", "spin/b"]).expanded(known)
+    assert chosen.named("tumble") == {"aa_x90", "aa_y90"}
+    assert chosen.includes("tumble", "aa_y90")
+    assert not chosen.includes("tumble", "eul_y90")
+    assert chosen.named("spin") == {"b"}
+    assert Selection.parse(["tumble/[ae]*_y90"]).expanded(known).named("tumble") == {
+        "aa_y90",
+        "eul_y90",
+    }
+
+
+def test_a_pattern_that_matches_no_frame_is_a_usage_error_listing_them() -> None:
+    from harness.errors import UsageError
+    from harness.scene.selection import Selection
+
+    with pytest.raises(
+        UsageError, match=r"tumble/zz\*: matches no frame of 'tumble'; its frames: aa, bb"
+    ):
+        Selection.parse(["tumble/zz*"]).expanded({"tumble": ["aa", "bb"]})
