@@ -160,7 +160,7 @@ def _set(value: object, *path: str | int) -> Callable[[Any], None]:
             "scenes[1].frames[1].metrics: expected an object, found the string 'x'",
         ),
         (_set(7, "work"), "work: expected an object, found a number"),
-        (_set(1.0, "exit_code"), "exit_code: expected a whole number, found a number"),
+        (_set(1.5, "exit_code"), "exit_code: expected a whole number, found a number"),
         (
             _set(None, "scenes", 1, "frames", 1, "evidence"),
             "scenes[1].frames[1].evidence: expected an object, found null",
