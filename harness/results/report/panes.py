@@ -23,6 +23,9 @@ from harness.results.report.pixels import (
 #: The largest cluster's crop is drawn at most this many pixels on its longer side.
 CROP_SIDE = 160
 CROP_MARGIN = 2
+#: A crop shows at least this many pixels each way (less only where the image is smaller),
+#: so that the pixels around a thin cluster show too.
+CROP_MIN = 48
 #: Panes open at the zoom that draws the image about this many pixels wide.
 FIT_SIDE = 256
 
@@ -59,6 +62,15 @@ class Images:
     zoom: int = 1  # the zoom the panes open at
     boxes: tuple[Cluster, ...] = ()
     crop: Crop | None = None
+
+    @property
+    def focus(self) -> tuple[float, float]:
+        """``(x, y)``, in image pixels, where zoom centres: the largest cluster's middle, or
+        the image's."""
+        if self.boxes:
+            largest = self.boxes[0]
+            return (largest.left + largest.right) / 2, (largest.top + largest.bottom) / 2
+        return self.width / 2, self.height / 2
 
     @property
     def both(self) -> bool:
@@ -124,9 +136,9 @@ def images_for(
 
 
 def _crop(cluster: Cluster, width: int, height: int) -> Crop:
-    top, left = max(cluster.top - CROP_MARGIN, 0), max(cluster.left - CROP_MARGIN, 0)
-    bottom = min(cluster.bottom + CROP_MARGIN, height)
-    right = min(cluster.right + CROP_MARGIN, width)
+    """The cluster and a margin, widened to :data:`CROP_MIN` about its middle, inside the image."""
+    top, bottom = _span(cluster.top, cluster.bottom, height)
+    left, right = _span(cluster.left, cluster.right, width)
     side = max(bottom - top, right - left)
     return Crop(
         top=top,
@@ -135,3 +147,14 @@ def _crop(cluster: Cluster, width: int, height: int) -> Crop:
         width=right - left,
         scale=max(1, min(16, CROP_SIDE // side)),
     )
+
+
+def _span(start: int, end: int, size: int) -> tuple[int, int]:
+    """``[start, end)`` with :data:`CROP_MARGIN` each side, at least :data:`CROP_MIN` long
+    (or ``size``), moved inside ``[0, size)``."""
+    start, end = max(start - CROP_MARGIN, 0), min(end + CROP_MARGIN, size)
+    length = min(CROP_MIN, size)
+    if end - start < length:
+        start = min(max((start + end - length) // 2, 0), size - length)
+        end = start + length
+    return start, end

@@ -309,3 +309,188 @@ def test_the_pose_plot_is_drawn_and_its_points_open_the_cards(visit: Visit) -> N
     assert page.locator("#passes").get_attribute("open") is not None  # a pass's card opens
     assert visit.current() == "tiny/a000"
     assert page.locator(".card.current").is_visible()
+
+
+VIEW = """viewer => {
+  const zoom = Number(viewer.querySelector('.zoom').value);
+  return {zoom, panes: Array.from(viewer.querySelectorAll('.scroll')).map(s => ({
+    left: s.scrollLeft, top: s.scrollTop,
+    x: (s.scrollLeft + s.clientWidth / 2) / zoom, y: (s.scrollTop + s.clientHeight / 2) / zoom,
+    x0: s.scrollLeft / zoom, y0: s.scrollTop / zoom,
+    x1: (s.scrollLeft + s.clientWidth) / zoom, y1: (s.scrollTop + s.clientHeight) / zoom}))};
+}"""
+"""The zoom and, for each pane, its scroll and the image region it shows, in image pixels."""
+
+
+def view_of(visit: Visit, name: str) -> dict[str, Any]:
+    view: dict[str, Any] = visit.card(name).locator(".viewer").evaluate(VIEW)
+    return view
+
+
+def boxes_of(visit: Visit, name: str) -> list[tuple[float, float, float, float]]:
+    """The cluster boxes (x, y, width, height) in image pixels, largest cluster first."""
+    rects = visit.card(name).locator(".expected rect.box")
+    return [
+        tuple(float(r.get_attribute(a)) for a in ("x", "y", "width", "height"))  # type: ignore[misc]
+        for r in rects.all()
+    ]
+
+
+def assert_in_step(view: dict[str, Any]) -> None:
+    first = view["panes"][0]
+    assert len(view["panes"]) >= 6
+    assert all((p["left"], p["top"]) == (first["left"], first["top"]) for p in view["panes"])
+
+
+def test_at_16x_every_pane_shows_the_largest_cluster(visit: Visit, report: Path) -> None:
+    name = "tiny/a090"
+    card = visit.card(name)
+    x, y, w, h = boxes_of(visit, name)[0]  # the largest cluster
+    actual = read_rgb(report.parent / str(card.locator(".actual img").get_attribute("src")))
+    assert actual is not None
+    background = actual[0, 0]
+    # the old anchor, the top-left corner, showed 16 × 16 pixels of background and nothing else
+    assert (actual[:16, :16] == background).all()
+    card.locator(".zoom").fill("16")
+    view = view_of(visit, name)
+    assert view["zoom"] == 16
+    assert_in_step(view)
+    for pane in view["panes"]:  # centred on the cluster, which is well inside the image
+        assert abs(pane["x"] - (x + w / 2)) <= 1
+        assert abs(pane["y"] - (y + h / 2)) <= 1
+        assert pane["x0"] < x + w
+        assert pane["x1"] > x
+        assert pane["y0"] < y + h
+        assert pane["y1"] > y
+    for kind in ("expected", "actual", "diff"):
+        shot = visit.pixels(card.locator(f".{kind} .scroll"))
+        image = read_rgb(report.parent / str(card.locator(f".{kind} img").get_attribute("src")))
+        assert image is not None
+        far = np.abs(shot.astype(int) - image[0, 0].astype(int)).sum(axis=-1) > 30
+        assert far.mean() > 0.1, kind  # not all background: the cluster and what is round it
+
+
+def test_a_click_on_a_box_or_a_crop_centres_every_pane_there(visit: Visit) -> None:
+    name = "tiny/a090"
+    card = visit.card(name)
+    card.locator(".expected .scroll").scroll_into_view_if_needed()
+    boxes = boxes_of(visit, name)
+    # a box other than the largest whose middle is on top there, so a real click reaches it
+    index = card.locator(".pane.expected").evaluate(
+        """pane => Array.from(pane.querySelectorAll('rect.box')).findIndex((r, i) => {
+          const b = r.getBoundingClientRect();
+          return i > 0 && b.width >= 8 && b.height >= 8 &&
+            document.elementFromPoint(b.x + b.width / 2, b.y + b.height / 2) === r;
+        })"""
+    )
+    assert index > 0
+    x, y, w, h = boxes[index]
+    card.locator(".expected rect.box").nth(index).click()
+    view = view_of(visit, name)
+    assert view["zoom"] > 4  # zoomed in, so that there is somewhere to centre
+    assert_in_step(view)
+    for pane in view["panes"]:
+        assert abs(pane["x"] - (x + w / 2)) <= 0.5
+        assert abs(pane["y"] - (y + h / 2)) <= 0.5
+    crop = card.locator(".crops .crop").nth(1)
+    left, top, scale = (
+        float(str(crop.get_attribute(f"data-{a}"))) for a in ("left", "top", "scale")
+    )
+    crop.click(position={"x": 30, "y": 100})
+    clicked = (left + (30 + 0.5) / scale, top + (100 + 0.5) / scale)  # in the crop's border
+    view = view_of(visit, name)
+    assert_in_step(view)
+    for pane in view["panes"]:
+        assert abs(pane["x"] - clicked[0]) <= 1
+        assert abs(pane["y"] - clicked[1]) <= 1
+
+
+def test_ctrl_wheel_and_plus_and_minus_zoom_about_the_pointer(visit: Visit) -> None:
+    name = "tiny/a040"
+    page = visit.page
+    pane = visit.card(name).locator(".actual .scroll")
+    pane.scroll_into_view_if_needed()
+    box = pane.bounding_box()
+    pointer = (box["x"] + 100.5, box["y"] + 120.5)
+    under = """([pane, x, y]) => {
+      const s = document.querySelector(pane), r = s.getBoundingClientRect();
+      const zoom = Number(s.closest('.viewer').querySelector('.zoom').value);
+      return [(s.scrollLeft + x - r.left - s.clientLeft) / zoom,
+              (s.scrollTop + y - r.top - s.clientTop) / zoom];
+    }"""
+    selector = f'.card[data-name="{name}"] .actual .scroll'
+    page.mouse.move(*pointer)
+    start = page.evaluate(under, [selector, *pointer])
+    zooms = []
+    for step in ("wheel in", "+", "wheel out", "-", "="):
+        if step.startswith("wheel"):
+            page.keyboard.down("Control")
+            page.mouse.wheel(0, -100 if step == "wheel in" else 100)
+            page.keyboard.up("Control")
+        else:
+            page.keyboard.press(step)
+        view = view_of(visit, name)
+        zooms.append(view["zoom"])
+        assert_in_step(view)
+        now = page.evaluate(under, [selector, *pointer])
+        assert abs(now[0] - start[0]) <= 0.5 / view["zoom"] + 1e-6, step
+        assert abs(now[1] - start[1]) <= 0.5 / view["zoom"] + 1e-6, step
+    assert zooms == [8, 16, 8, 4, 8]
+    assert page.evaluate("window.visualViewport.scale") == 1  # Ctrl+wheel did not zoom the page
+
+
+def test_crops_show_at_least_48_pixels_round_the_cluster(visit: Visit) -> None:
+    crops = visit.page.locator(".crops .crop")
+    assert crops.count() >= 3
+    for crop in crops.all():
+        scale = float(str(crop.get_attribute("data-scale")))
+        size = crop.evaluate("c => [c.clientWidth, c.clientHeight]")
+        assert size[0] >= 48 * scale
+        assert size[1] >= 48 * scale
+
+
+def test_the_swipe_shows_its_divider(visit: Visit) -> None:
+    card = visit.card("tiny/a040")
+    canvas, slider = card.locator(".swipe .canvas"), card.locator(".swipe-slider")
+    canvas.scroll_into_view_if_needed()
+    for value in (50, 25, 80):
+        slider.fill(str(value))
+        shot = visit.pixels(canvas)
+        # columns white from top to bottom (a screenshot's edge row may be the border's)
+        white = np.flatnonzero((shot >= 240).all(axis=-1).mean(axis=0) > 0.95)
+        assert white.size, value
+        assert abs(white.mean() - shot.shape[1] * value / 100) <= 2, value
+
+
+def test_the_passed_section_follows_the_filters(visit: Visit) -> None:
+    page = visit.page
+    summary = page.locator("#passes summary")
+    total = page.locator("#passes li.card").count()
+    assert total > 10
+    assert summary.inner_text() == f"{total} passed"
+
+    def listed() -> list[str]:
+        names: list[str] = page.eval_on_selector_all(
+            "#passes li.card:not([hidden])", "cards => cards.map(c => c.dataset.name)"
+        )
+        return names
+
+    page.select_option("#filter-scene", "tiny")
+    summary.click()
+    tiny = listed()
+    assert 0 < len(tiny) < total
+    assert all(name.startswith("tiny/") for name in tiny)
+    assert page.locator("#passes li.card:visible").count() == len(tiny)
+    assert summary.inner_text() == f"{len(tiny)} of {total} passed match the filters"
+    page.fill("#filter-text", "a000:")
+    assert listed()
+    assert all(name.startswith("tiny/a000:") for name in listed())
+    assert summary.inner_text() == f"{len(listed())} of {total} passed match the filters"
+    page.locator("#filters input[value=pass]").uncheck()
+    assert listed() == []
+    assert summary.inner_text() == f"0 of {total} passed match the filters"
+    page.locator("#filters input[value=pass]").check()
+    page.fill("#filter-text", "")
+    page.select_option("#filter-scene", "")
+    assert summary.inner_text() == f"{total} passed"
+    assert len(listed()) == total

@@ -14,6 +14,8 @@ from harness.errors import UsageError
 from harness.results.report.cards import ORDER, Report, build_view
 from harness.results.report.explanations import InputChange
 from harness.results.report.files import write_rgb
+from harness.results.report.panes import _crop
+from harness.results.report.pixels import Cluster
 from harness.results.report.sources import ResultsFile, read_results
 from tests.report_project import failing_run
 
@@ -175,6 +177,8 @@ def test_a_real_failure_has_images_clusters_depth_and_a_crop(tmp_path: Path) -> 
     assert largest.pixels == max(b.pixels for b in images.boxes)
     assert images.crop.top <= largest.top
     assert images.crop.left <= largest.left
+    assert (images.crop.width, images.crop.height, images.crop.scale) == (48, 48, 3)
+    assert images.focus == ((largest.left + largest.right) / 2, (largest.top + largest.bottom) / 2)
     assert shlex.split(card.accept_command) == [
         *("harness", "accept", "--from", str(project.out), "tiny/a040"),
         *("--scenes", str(project.scenes), "--golden", str(project.golden)),
@@ -273,3 +277,28 @@ def test_a_two_face_bound_is_drawn_as_a_bar() -> None:
     assert point.low == plot.panels[1].baseline  # |offset| − bound < 0: the bar starts at zero
     assert point.high == plot.panels[1].top
     assert "± 0.0064" in point.title
+
+
+@pytest.mark.parametrize(
+    ("box", "size", "expected"),
+    [
+        # a sliver 15 × 123 px widens to 48 px about its middle; its length keeps the margin
+        ((100, 50, 223, 65), (256, 256), (98, 33, 127, 48)),
+        # at the image's edge the crop moves inside the image
+        ((0, 250, 5, 256), (256, 256), (0, 208, 48, 48)),
+        ((60, 2, 64, 4), (64, 64), (16, 0, 48, 48)),
+        # an image smaller than the minimum is shown whole
+        ((10, 10, 12, 12), (20, 30), (0, 0, 30, 20)),
+    ],
+)
+def test_a_crop_shows_at_least_48_pixels_round_its_cluster(
+    box: tuple[int, int, int, int], size: tuple[int, int], expected: tuple[int, int, int, int]
+) -> None:
+    top, left, bottom, right = box
+    cluster = Cluster(top=top, left=left, bottom=bottom, right=right, pixels=1)
+    crop = _crop(cluster, *size)
+    assert (crop.top, crop.left, crop.height, crop.width) == expected
+    assert crop.top <= cluster.top
+    assert crop.top + crop.height >= cluster.bottom
+    assert crop.left <= cluster.left
+    assert crop.left + crop.width >= cluster.right
