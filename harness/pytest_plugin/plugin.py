@@ -18,13 +18,25 @@ report; default a pytest temporary folder), ``--harness-update``
 every selected frame rendered and every check involved held, and its other
 frames keep their goldens), ``--harness-timeout SECONDS``.
 
+A failure reads as ``harness check`` prints it (:mod:`harness.results.text`):
+a headline, then indented details, evidence paths and the hints.  Every
+hint is a command that works when pasted: the program is ``harness`` only
+where that is the console script of the interpreter running pytest, else
+that interpreter's ``-m harness``; ``accept with:`` reads the session's
+``results.json``, in ``--harness-out`` or the temporary folder used instead.
+A ``harness`` section of the terminal summary names that folder's
+``results.json`` and report, and, for an update, the goldens it added,
+changed and removed (as ``harness update`` lists them).
+
 A frame is rendered once, with the frames its checks tie it to (its work
-unit, :mod:`harness.run.units`); under pytest-xdist each unit is an
-``xdist_group`` (a whole scene with ``--harness-update``) and ``-n N``
-schedules by group, so no frame is rendered twice.  Each xdist worker
-writes its own folder, and the controller merges them into
-``--harness-out`` at the end of the session (:mod:`harness.run.merge`), an
-update's as a check's; what a test prints names the merged files.
+unit, :mod:`harness.run.units`); under pytest-xdist ``-n N`` schedules by
+unit (a whole scene with ``--harness-update``), so no frame is rendered
+twice, while a test's id stays ``scene/frame``
+(:mod:`harness.pytest_plugin.unit_scheduling`).  Each xdist worker writes
+its own folder, and the controller merges them into ``--harness-out`` (or
+its own temporary folder) at the end of the session
+(:mod:`harness.run.merge`), an update's as a check's; what a test prints
+names the merged files.
 
 JUnit XML (``--junitxml``): each frame's metrics and status are properties
 of its test case; its evidence paths are printed as ``[[ATTACHMENT|path]]``
@@ -35,6 +47,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import sysconfig
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -111,9 +124,6 @@ def _worker_id(config: pytest.Config) -> str | None:
 
 def pytest_configure(config: pytest.Config) -> None:
     """Settings that are wrong stop the session with one line, before any test runs."""
-    workerinput: dict[str, Any] = getattr(config, "workerinput", {})
-    if workerinput.get(_GROUPED):  # see pytest_configure_node
-        config.option.loadgroup = True
     backend = _setting(config, "harness_backend")
     if backend not in BACKENDS:
         raise pytest.UsageError(
@@ -147,15 +157,21 @@ class FrameOutcome:
     frame: FrameResult | None
     checks: tuple[CheckResult, ...]
     error: str = ""
+    label: str = ""  # ``scene/frame``, the headline of ``error``
     moved: Relocation | None = None  # an xdist worker's: the paths it prints name the merged files
 
     def problems(self) -> list[str]:
+        """Each problem as the CLI prints it: a headline, then indented details
+        (:func:`harness.results.text.problem_lines`)."""
         from harness.results.model import FAILING
+        from harness.results.text import INDENT, problem_lines
 
-        lines = [self.error] if self.error else []
+        lines = [f"ERROR   {self.label}", INDENT + self.error] if self.error else []
         results: list[FrameResult | CheckResult] = [self.frame] if self.frame else []
-        lines += [result.line() for result in [*results, *self.checks] if result.status in FAILING]
-        return [one_line(self.where(line)) for line in lines]
+        for result in [*results, *self.checks]:
+            if result.status in FAILING:
+                lines += problem_lines(result)
+        return [_indented(line, one_line(self.where(line))) for line in lines]
 
     def where(self, text: str) -> str:
         """``text`` with the paths into a worker's folder pointing where it is merged."""
@@ -168,6 +184,11 @@ class FrameOutcome:
         problems = self.problems()
         if problems:
             pytest.fail("\n".join(problems), pytrace=False)
+
+
+def _indented(line: str, text: str) -> str:
+    """``text``, the printable form of ``line``, with ``line``'s indent."""
+    return line[: len(line) - len(line.lstrip(" "))] + text
 
 
 _SUITE = pytest.StashKey["Suite | str"]()
@@ -196,9 +217,6 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     params = [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
     params += [(f.name, "") for f in suite.failures]
     ids = [f"{s}/{f}" if f else s for s, f in params]
-    if getattr(metafunc.config.option, "loadgroup", False):  # a worker scheduled by group
-        groups = _groups(metafunc.config, suite)
-        ids = [f"{i}@{groups.get(i, i.partition('/')[0])}" for i in ids]
     metafunc.parametrize("harness_frame", params, ids=ids, indirect=True)
 
 
@@ -235,8 +253,8 @@ def _param(item: pytest.Item) -> tuple[str, str] | None:
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Each frame's test joins its work unit's ``xdist_group`` (its scene's, when updating);
-    the scheduler reads the group from the test's id
-    (:mod:`harness.pytest_plugin.unit_scheduling`)."""
+    an xdist worker writes each test's group to a file the controller's scheduler reads
+    (:mod:`harness.pytest_plugin.unit_scheduling`), so that the ids stay ``scene/frame``."""
     if not any("harness_frame" in getattr(item, "fixturenames", ()) for item in items):
         return
     from harness.render.installed import require_pyopengl
@@ -249,11 +267,18 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     except HarnessError as exc:
         raise pytest.UsageError(str(exc)) from None
     groups = _groups(config, suite)
+    by_id: dict[str, str] = {}
     for item in items:
         param = _param(item)
         if param is not None:
             name = "/".join(param)
-            item.add_marker(pytest.mark.xdist_group(groups.get(name, param[0])))
+            by_id[item.nodeid] = groups.get(name, param[0])
+            item.add_marker(pytest.mark.xdist_group(by_id[item.nodeid]))
+    workerinput: dict[str, Any] = getattr(config, "workerinput", {})
+    if workerinput.get(_GROUPS):  # for the controller's scheduler: see pytest_configure_node
+        from harness.pytest_plugin.unit_scheduling import write_groups
+
+        write_groups(Path(workerinput[_GROUPS]), by_id)
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
@@ -270,22 +295,33 @@ _SESSION = pytest.StashKey["_Session"]()
 def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
     """``-n N`` (``--dist load`` or ``loadgroup``) schedules by work unit, so a unit's frames
     share a worker (:mod:`harness.pytest_plugin.unit_scheduling`)."""
-    if config.getoption("dist") not in ("load", "loadgroup"):
+    if not _by_unit(config):
         return None
     from harness.pytest_plugin.unit_scheduling import UnitScheduling
 
-    return UnitScheduling(config, log)
+    return UnitScheduling(config, log, groups=_groups_file(config))
 
 
-_GROUPED = "harness_grouped"  # in an xdist worker's input: name tests by their group
+def _by_unit(config: pytest.Config) -> bool:
+    return config.getoption("dist") in ("load", "loadgroup")
+
+
+def _groups_file(config: pytest.Config) -> Path:
+    return _out_root(config) / WORKERS / "groups.json"
+
+
+_GROUPS = "harness_groups"  # in an xdist worker's input: where it writes its tests' groups
+_OUT_INPUT = "harness_out"  # in an xdist worker's input: the folder its results merge into
 
 
 @pytest.hookimpl(optionalhook=True)
 def pytest_configure_node(node: Any) -> None:
-    """A worker of ``--dist load`` names its tests by group, as one of ``--dist loadgroup``
-    does (see :func:`pytest_generate_tests`)."""
-    if node.config.getoption("dist") == "load":
-        node.workerinput[_GROUPED] = True
+    """A worker writes into the folder the controller merges into (``--harness-out`` or the
+    controller's temporary one), and, scheduled by unit, tells the scheduler its tests'
+    groups (see :func:`pytest_collection_modifyitems`)."""
+    node.workerinput[_OUT_INPUT] = str(_out_root(node.config))
+    if _by_unit(node.config):
+        node.workerinput[_GROUPS] = str(_groups_file(node.config))
 
 
 class _Session:
@@ -306,10 +342,8 @@ class _Session:
         suite = _suite(config)
         assert isinstance(suite, Suite), "reported at collection"
         self.suite, self.out = suite, out
-        merged_into = _path(config, "harness_out") if _setting(config, "harness_out") else None
-        self.moved = (
-            Relocation(out, merged_into) if merged_into is not None and merged_into != out else None
-        )
+        merged_into = _out_root(config)
+        self.moved = Relocation(out, merged_into) if merged_into != out else None
         self.store = GoldenStore(_path(config, "harness_golden"))
         self.update = _updating(config)
         EvidenceFolder(out, golden_root=self.store.root).reset()
@@ -320,6 +354,7 @@ class _Session:
             backend=_setting(config, "harness_backend"),
             timeout=_timeout(config),
             hints=Invocation(
+                program=_program(),
                 scenes=_path(config, "harness_scenes"),
                 golden=self.store.root,
                 backend=_setting(config, "harness_backend"),
@@ -347,11 +382,13 @@ class _Session:
         failure = self.suite.failure(scene)
         if failure is not None:
             self.failures_seen.append(scene)
-            return FrameOutcome(frame=None, checks=(), error=failure.message)
+            return FrameOutcome(frame=None, checks=(), error=failure.message, label=scene)
         loaded = self.suite.get(scene)
         planned = next((p for p in self.plan if p.scene == scene), None)
         if loaded is None or planned is None:
-            return FrameOutcome(frame=None, checks=(), error=f"unknown scene {scene!r}")
+            return FrameOutcome(
+                frame=None, checks=(), error=f"unknown scene {scene!r}", label=scene
+            )
         result = (
             self._update(loaded, planned) if self.update else self._check(loaded, planned, frame)
         )
@@ -360,7 +397,7 @@ class _Session:
         error = result.error
         if self.update and not result.written:
             error = "; ".join([*filter(None, [error]), *result.notes])
-        return FrameOutcome(frame=mine, checks=checks, error=error)
+        return FrameOutcome(frame=mine, checks=checks, error=error, label=mine.label)
 
     def _check(self, loaded: LoadedScene, planned: PlannedScene, frame: str) -> SceneResult:
         from harness.run.dispatch import unit_task
@@ -436,19 +473,44 @@ class _Session:
         return write_results(run, self.out / "results.json")
 
 
-def _out(config: pytest.Config, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    if not _setting(config, "harness_out"):
-        return tmp_path_factory.mktemp("harness-out")
-    out = _path(config, "harness_out")
+_OUT = pytest.StashKey[Path]()
+
+
+def _out_root(config: pytest.Config) -> Path:
+    """Where the session's results end up: ``--harness-out``, or else a temporary folder
+    (the controller's under xdist, handed to its workers), made on first use."""
+    if _setting(config, "harness_out"):
+        return _path(config, "harness_out")
+    workerinput: dict[str, Any] = getattr(config, "workerinput", {})
+    if _OUT_INPUT in workerinput:
+        return Path(workerinput[_OUT_INPUT])
+    if _OUT not in config.stash:
+        factory: pytest.TempPathFactory = getattr(config, "_tmp_path_factory")  # noqa: B009
+        config.stash[_OUT] = factory.mktemp("harness-out")
+    return config.stash[_OUT]
+
+
+def _out(config: pytest.Config) -> Path:
+    out = _out_root(config)
     worker = _worker_id(config)
     return out if worker is None else out / WORKERS / worker
 
 
+def _program() -> str:
+    """The harness as the person running pytest can type it: ``harness`` when that is the
+    console script of the interpreter running now, else ``python -m harness`` with it."""
+    from harness.run.invocation import python_m_harness
+
+    found = shutil.which("harness")
+    mine = Path(sysconfig.get_path("scripts")) / "harness"
+    if found is not None and os.path.abspath(found) == os.path.abspath(mine):
+        return "harness"
+    return python_m_harness()
+
+
 @pytest.fixture(scope="session")
-def harness_session(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> _Session:
-    session = _Session(request.config, _out(request.config, tmp_path_factory))
+def harness_session(request: pytest.FixtureRequest) -> _Session:
+    session = _Session(request.config, _out(request.config))
     request.config.stash[_SESSION] = session
     return session
 
@@ -481,17 +543,74 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
 
             written = ResultsFile(path=harness.out / "results.json", document=document)
             build_report([written], harness.out)
-    workers = _path(config, "harness_out") / WORKERS if _setting(config, "harness_out") else None
-    if _worker_id(config) is None and workers is not None and workers.is_dir():
+            config.stash[_WRITTEN] = document
+    if _worker_id(config) is not None:
+        return
+    if not (_setting(config, "harness_out") or _OUT in config.stash):
+        return  # no folder was made: no harness test ran
+    workers = _out_root(config) / WORKERS
+    if workers.is_dir():
+        golden = _path(config, "harness_golden")
         try:
-            _merge_workers(workers, _path(config, "harness_golden"), update=_updating(config))
+            merged = _merge_workers(workers, golden, update=_updating(config))
         except HarnessError as exc:  # reported, not an internal error of the session
             reporter = config.pluginmanager.get_plugin("terminalreporter")
             if reporter is not None:
                 reporter.write_line(f"harness: workers' results not merged: {exc}", red=True)
+        else:
+            if merged is not None:
+                config.stash[_WRITTEN] = merged
 
 
-def _merge_workers(workers: Path, golden: Path, *, update: bool) -> None:
+_WRITTEN = pytest.StashKey[dict[str, Any]]()  # the results.json the session wrote (merged)
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pytest.Config) -> None:
+    """Where the results are, and, for an update, what it did to the goldens (as
+    ``harness update`` says it)."""
+    document = config.stash.get(_WRITTEN, None)
+    if document is None or _worker_id(config) is not None:
+        return
+    out = _out_root(config)
+    terminalreporter.section("harness")
+    if document.get("command") == "update":
+        for line in update_lines(document):
+            terminalreporter.write_line(line)
+    terminalreporter.write_line(f"results: {out / 'results.json'}")
+    if (out / "index.html").is_file():
+        terminalreporter.write_line(f"report:  {out / 'index.html'}")
+
+
+def update_lines(document: dict[str, Any]) -> list[str]:
+    """``ADDED``, ``CHANGED`` and ``REMOVED`` goldens of the written scenes of an update's
+    ``results.json`` (:func:`harness.results.model.change_lines`), and a line per scene
+    that was not written."""
+    from harness.judge.compare import Metrics
+    from harness.results.labels import record_label
+
+    lines: list[str] = []
+    for scene in document.get("scenes") or ():
+        name = scene.get("scene", "")
+        if not scene.get("updated"):
+            lines.append(f"NOT WRITTEN {name}")
+            continue
+        for frame in scene.get("frames") or ():
+            if frame.get("update") == "added":
+                lines.append(f"ADDED   {record_label(frame)}")
+            elif frame.get("update") == "changed":
+                metrics = frame.get("metrics")
+                against = (
+                    f"against the old golden: {Metrics.from_dict(metrics).summary()}"
+                    if metrics
+                    else "the old golden could not be read"
+                )
+                lines.append(f"CHANGED {record_label(frame)}  {against}")
+        lines += [f"REMOVED {name}/{removed}" for removed in scene.get("removed") or ()]
+    changed = any(not line.startswith("NOT WRITTEN") for line in lines)
+    return lines if changed else [*lines, "no golden added, changed or removed"]
+
+
+def _merge_workers(workers: Path, golden: Path, *, update: bool) -> dict[str, Any] | None:
     """The xdist workers' folders become ``--harness-out`` itself, for a check as for an
     update (whose workers each wrote their own scenes' goldens)."""
     from harness.results.report import build_report, read_results
@@ -502,7 +621,8 @@ def _merge_workers(workers: Path, golden: Path, *, update: bool) -> None:
     out = workers.parent
     folders = sorted(p for p in workers.iterdir() if (p / RESULTS).is_file())
     if not folders:
-        return
+        shutil.rmtree(workers)
+        return None
     command = "update" if update else "check"
     digest = None
     if update:
@@ -513,6 +633,7 @@ def _merge_workers(workers: Path, golden: Path, *, update: bool) -> None:
     write_merged(document, out)
     shutil.rmtree(workers)
     build_report([read_results(out)], out)
+    return document
 
 
 __all__ = ["FrameOutcome", "harness_frame", "harness_session"]

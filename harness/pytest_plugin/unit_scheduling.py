@@ -1,41 +1,62 @@
 """pytest-xdist's scheduling of the plugin's tests by work unit (``-n N``).
 
-A frame's test id carries its group after an ``@`` inside its brackets,
-``test_golden[scene/frame@group]`` (:mod:`harness.pytest_plugin.plugin` makes
-them so in a worker that schedules by group): the group is the frame's work
-unit (:mod:`harness.run.units`), or its scene when updating.  xdist's own
-``loadgroup`` reads a group only from an ``@`` after the brackets, which its
-workers append to the id from ``xdist_group`` marks; with pytest 9 that
-append no longer takes (xdist 3.8 sets an attribute pytest stopped
+A frame's test is ``test_golden[scene/frame]`` wherever it runs; its group
+is the frame's work unit (:mod:`harness.run.units`), or its scene when
+updating.  The ids a person sees carry no group: each worker, as it
+collects, writes every harness test's group to a file the controller named
+(:func:`write_groups`; the workers collect the same tests, so they write the
+same map), and :class:`UnitScheduling` reads it when it schedules, after
+every worker has collected.  xdist's own ``loadgroup`` reads a group only
+from an ``@`` it appends to the id from ``xdist_group`` marks; with pytest 9
+that append no longer takes (xdist 3.8 sets an attribute pytest stopped
 reading), so every test would be its own group and a unit's frames could
 land on two workers.  Other tests are grouped as ``loadgroup`` groups them.
 
-Imported only by an xdist controller: it needs xdist.
+Imported only under xdist (``write_groups`` by a worker, which has it too).
 """
 
 from __future__ import annotations
 
-import re
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
 
 from xdist.scheduler import LoadGroupScheduling
 
-from harness.scene.names import NAME
-
 
 class UnitScheduling(LoadGroupScheduling):  # type: ignore[misc]  # xdist ships no types
-    """``loadgroup`` scheduling that also reads a group from inside a test id's brackets."""
+    """``loadgroup`` scheduling that takes a harness test's group from ``groups``, the file
+    its workers wrote."""
+
+    def __init__(self, config: Any, log: Any = None, *, groups: Path) -> None:
+        super().__init__(config, log)
+        self.groups_file = groups
+        self._groups: dict[str, str] | None = None
 
     def _split_scope(self, nodeid: str) -> str:
-        return group_of(nodeid) or super()._split_scope(nodeid)
+        if self._groups is None:
+            self._groups = read_groups(self.groups_file)
+        group = self._groups.get(nodeid)
+        return f"harness:{group}" if group else str(super()._split_scope(nodeid))
 
 
-def group_of(nodeid: str) -> str | None:
-    """The group of ``…[scene/frame@group]``; ``None`` for an id of any other shape (an
-    ``@`` in someone else's parameter, ``[a@x.com]``, is not a group)."""
-    if not nodeid.endswith("]"):
-        return None
-    found = _HARNESS_ID.fullmatch(nodeid[nodeid.rfind("[") + 1 : -1])
-    return found["group"] if found else None
+def write_groups(path: Path, groups: dict[str, str]) -> None:
+    """Write ``{test id: group}`` atomically (workers write the same file at once)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=".groups-", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as stream:
+        json.dump(groups, stream)
+    os.replace(temporary, path)
 
 
-_HARNESS_ID = re.compile(rf"{NAME}/{NAME}@(?P<group>{NAME}(?:/{NAME})?)")
+def read_groups(path: Path) -> dict[str, str]:
+    """The map :func:`write_groups` wrote; empty when no worker collected a harness test."""
+    try:
+        values = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(values, dict):
+        return {}
+    return {str(k): str(v) for k, v in values.items()}

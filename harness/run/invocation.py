@@ -50,8 +50,8 @@ class Invocation:
         return " ".join(line)
 
     def accept(self, label: str) -> str:
-        """The command that accepts ``label``'s kept render; ``""`` when no results file is
-        written for ``accept`` to read (the pytest plugin)."""
+        """The command that accepts ``label``'s kept render; ``""`` when no folder of
+        results was named for ``accept`` to read."""
         if self.out is None:
             return ""
         return self.command("accept", "--from", str(self.out), label, backend=False)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from harness.cli import main
+from harness.pytest_plugin.plugin import _program, update_lines
 from tests.conftest import TINY_SCENE, comparable
 
 pytestmark = pytest.mark.slow  # each test runs pytest again in a child process
@@ -52,16 +54,57 @@ def test_every_frame_is_a_test_that_passes_against_its_golden(scratch: Path) -> 
     assert "test_golden[tiny/a040] PASSED" in result.stdout
 
 
-def test_a_missing_golden_fails_with_the_command_that_creates_it(scratch: Path) -> None:
+PROGRAM = _program()  # the inner pytest runs with this interpreter and this PATH
+
+
+def pasted(hint: str) -> int:
+    """``hint`` run as pasted: its program is the one this environment types (checked
+    here), its words go to ``harness.cli.main``."""
+    words = shlex.split(hint)
+    program = shlex.split(PROGRAM)
+    assert words[: len(program)] == program, hint
+    return main(words[len(program) :])
+
+
+def hint_after(text: str, marker: str) -> str:
+    return text.split(marker)[1].splitlines()[0]
+
+
+def test_hints_name_the_harness_as_this_environment_runs_it() -> None:
+    """``harness`` only where it is this interpreter's console script (not so in the test
+    run, whose venv is not on PATH), else this interpreter's ``-m harness``."""
+    words = shlex.split(PROGRAM)
+    result = subprocess.run(
+        [*words, "--help"], capture_output=True, text=True, check=False, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    if words != ["harness"]:
+        assert words[1:] == ["-m", "harness"]
+        assert Path(shutil.which(words[0]) or words[0]).samefile(sys.executable)
+
+
+def test_a_missing_golden_fails_with_the_commands_that_create_and_accept_it(
+    scratch: Path,
+) -> None:
     result = inner_pytest(scratch)
     assert result.returncode == 1
     assert "2 failed" in result.stdout
-    assert "MISSING tiny/a000  no golden" in result.stdout
-    assert "accept with" not in result.stdout  # no --harness-out: a temporary results.json
-    hint = result.stdout.split("create it with: ")[1].split("  ")[0].splitlines()[0]
-    assert hint.startswith("harness update tiny/a000 --scenes ")
-    assert main(shlex.split(hint)[1:]) == 0  # pasted, it works from anywhere
+    assert "MISSING tiny/a000\n        no golden " in result.stdout  # headline, then details
+    hint = hint_after(result.stdout, "create it with: ")
+    assert hint.startswith(f"{PROGRAM} update tiny/a000 --scenes ")
+    assert pasted(hint) == 0  # pasted, it works from anywhere
     assert (scratch / "golden" / "tiny" / "a000.png").is_file()
+    # no --harness-out: the results are in a temporary folder, named, and accept reads them
+    (results,) = [line for line in result.stdout.splitlines() if line.startswith("results: ")]
+    out = Path(results.split(" ", 1)[1]).parent
+    assert json.loads((out / "results.json").read_text())["summary"]["frames"]["missing"] == 2
+    hint = hint_after(result.stdout.split("MISSING tiny/a040")[1], "accept with: ")
+    assert hint.startswith(f"{PROGRAM} accept --from {out} tiny/a040 ")
+    pasted_in_a_shell = subprocess.run(
+        hint, shell=True, cwd="/", capture_output=True, text=True, check=False, timeout=300
+    )
+    assert pasted_in_a_shell.returncode == 0, pasted_in_a_shell.stdout + pasted_in_a_shell.stderr
+    assert inner_pytest(scratch).returncode == 0
 
 
 def test_a_corrupt_manifest_fails_every_frame_of_its_scene_as_check_does(scratch: Path) -> None:
@@ -132,11 +175,15 @@ SCENE = Scene(
 def test_update_writes_the_selected_frames_and_keeps_the_others(scratch: Path) -> None:
     result = inner_pytest(scratch, "--harness-update", "-k", "a000")
     assert result.returncode == 0, result.stdout
+    assert "\nADDED   tiny/a000\n" in result.stdout
+    assert "ADDED   tiny/a040" not in result.stdout
     assert sorted(p.name for p in (scratch / "golden" / "tiny").iterdir()) == [
         "a000.depth.exr", "a000.png", "manifest.json",
     ]  # fmt: skip
     result = inner_pytest(scratch, "-o", "harness_update=true")  # the ini key
     assert result.returncode == 0, result.stdout
+    assert "\nADDED   tiny/a040\n" in result.stdout
+    assert "ADDED   tiny/a000" not in result.stdout  # rendered as its golden: unchanged
     first = (scratch / "golden" / "tiny" / "a000.png").read_bytes()
     (scratch / "scenes" / "tiny.py").write_text(TINY_SCENE.format(name="tiny", angles=[0, 41]))
     result = inner_pytest(scratch, "--harness-update", "-k", "a041")
@@ -147,8 +194,26 @@ def test_update_writes_the_selected_frames_and_keeps_the_others(scratch: Path) -
     assert "a040.png" in golden  # as `harness update tiny/a041`: only a full update removes
     assert (scratch / "golden" / "tiny" / "a000.png").read_bytes() == first
     assert inner_pytest(scratch).returncode == 0
-    assert inner_pytest(scratch, "--harness-update").returncode == 0
+    result = inner_pytest(scratch, "--harness-update")
+    assert result.returncode == 0
+    assert "\nREMOVED tiny/a040\n" in result.stdout
     assert not (scratch / "golden" / "tiny" / "a040.png").exists()
+    result = inner_pytest(scratch, "--harness-update")
+    assert "no golden added, changed or removed" in result.stdout
+
+
+def test_the_update_summary_says_what_changed_against_the_old_golden() -> None:
+    frame = {"scene": "s", "frame": "f", "update": "changed", "metrics": None}
+    document = {
+        "command": "update",
+        "scenes": [
+            {"scene": "s", "updated": {"added": 1}, "removed": ["gone"], "frames": [frame]},
+            {"scene": "t", "updated": None, "removed": [], "frames": []},
+        ],
+    }
+    assert update_lines(document) == [
+        "CHANGED s/f  the old golden could not be read", "REMOVED s/gone", "NOT WRITTEN t",
+    ]  # fmt: skip
 
 
 def test_update_writes_nothing_of_a_scene_whose_check_fails(scratch: Path) -> None:
@@ -158,6 +223,8 @@ def test_update_writes_nothing_of_a_scene_whose_check_fails(scratch: Path) -> No
     result = inner_pytest(scratch, "--harness-update")
     assert result.returncode == 1
     assert "goldens not written" in result.stdout
+    assert "\nNOT WRITTEN linked\n" in result.stdout
+    assert "\nADDED   tiny/a000\n" in result.stdout
     assert not (scratch / "golden" / "linked").exists()
     assert (scratch / "golden" / "tiny" / "manifest.json").is_file()
 
@@ -192,6 +259,8 @@ def test_xdist_workers_render_each_unit_once_and_their_results_merge(scratch: Pa
     parallel = inner_pytest(scratch, "-n", "2", "--harness-out", "parallel")
     assert serial.returncode == parallel.returncode == 0, parallel.stdout
     assert "6 passed" in parallel.stdout
+    assert "PASSED test_goldens.py::test_golden[linked/f3] " in parallel.stdout  # no unit
+    assert "@" not in parallel.stdout.split("FAILURES")[0]
     one = json.loads((scratch / "serial" / "results.json").read_text())
     two = json.loads((scratch / "parallel" / "results.json").read_text())
     assert two.pop("shards")
@@ -246,7 +315,37 @@ def test_under_xdist_the_paths_a_failure_prints_are_where_the_evidence_is_merged
     assert all(path.is_file() for path in attachments)
     hint = result.stdout.split("accept with: ")[1].splitlines()[0].split("  ")[0]
     assert f"--from {scratch / 'hout'} " in hint
-    assert main(shlex.split(hint)[1:]) == 0  # pasted, it accepts from the merged folder
+    assert pasted(hint) == 0  # pasted, it accepts from the merged folder
+
+
+def test_under_xdist_without_out_the_paths_printed_are_where_the_evidence_is_merged(
+    scratch: Path,
+) -> None:
+    result = inner_pytest(scratch, "-n", "2", "-rA")
+    assert result.returncode == 1
+    assert ".workers" not in result.stdout
+    harness_lines = [
+        line for line in result.stdout.splitlines()
+        if line.startswith(("[[ATTACHMENT|", "results: ", "report: ", "MISSING", " "))
+    ]  # fmt: skip
+    own = [line for line in harness_lines if "popen-gw" in line.replace(str(scratch), "")]
+    assert not own  # a path into a worker's own folder
+    (results,) = [line for line in result.stdout.splitlines() if line.startswith("results: ")]
+    out = Path(results.split(" ", 1)[1]).parent
+    assert json.loads((out / "results.json").read_text())["summary"]["frames"]["missing"] == 2
+    attachments = [
+        Path(line.split("|", 1)[1].rstrip("]"))
+        for line in result.stdout.splitlines()
+        if line.startswith("[[ATTACHMENT|")
+    ]
+    assert len(attachments) == 4
+    assert all(path.is_file() and path.is_relative_to(out) for path in attachments)
+    hints = [line.split("accept with: ")[1] for line in result.stdout.splitlines()
+             if "accept with: " in line]  # fmt: skip
+    assert len(hints) == 2
+    assert all(f"--from {out} " in hint for hint in hints)
+    assert [pasted(hint) for hint in hints] == [0, 0]
+    assert inner_pytest(scratch, "-n", "2").returncode == 0
 
 
 @pytest.mark.parametrize(
@@ -285,7 +384,11 @@ def test_a_failure_is_told_as_the_turn_between_the_golden_and_the_render(scratch
     (scratch / "scenes" / "turned.py").write_text(TURNED.format(angle=40.5))
     result = inner_pytest(scratch, "-k", "turned")
     assert result.returncode == 1
-    (line,) = [line for line in result.stdout.splitlines() if line.startswith("FAIL    turned/f")]
+    lines = result.stdout.splitlines()
+    (headline,) = [i for i, line in enumerate(lines) if line.startswith("FAIL    turned/f")]
+    assert lines[headline] == "FAIL    turned/f"
+    line = lines[headline + 2]  # after the pixels that differ: why they do
+    assert line.startswith("        inputs changed: ")
     assert (
         "inputs changed: axis_angle.angle_deg 40 → 40.5; the render shows the cube turned "
         "0.50° about (0.44, 0.87, 0.22) and its centre moved by (" in line
