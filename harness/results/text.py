@@ -25,7 +25,8 @@ through :func:`~harness.errors.printable` (a broken script's is its file name).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import shlex
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from harness.errors import printable
@@ -44,12 +45,13 @@ INDENT = " " * 8
 _FAILING = frozenset(str(status) for status in FAILING)
 
 
-def problem_lines(result: FrameResult | CheckResult) -> list[str]:
-    """A failing frame or check as a headline and indented details."""
-    return record_problem_lines(result.to_dict())
+def problem_lines(result: FrameResult | CheckResult, *, accept: bool = True) -> list[str]:
+    """A failing frame or check as a headline and indented details (with its accept hint
+    unless ``accept`` is false: the scene's says it)."""
+    return record_problem_lines(result.to_dict(), accept=accept)
 
 
-def record_problem_lines(record: Mapping[str, Any]) -> list[str]:
+def record_problem_lines(record: Mapping[str, Any], *, accept: bool = True) -> list[str]:
     """:func:`problem_lines` of a frame's or a check's record in ``results.json``."""
     lines = [f"{str(record['status']).upper():<7} {record_label(record)}"]
     if record.get("message"):
@@ -69,9 +71,29 @@ def record_problem_lines(record: Mapping[str, Any]) -> list[str]:
     paths = _evidence(record)
     width = max([12, *(len(label) for label in paths)])
     lines += [f"{INDENT}{label:<{width}} {path}" for label, path in paths.items()]
-    if record.get("accept_command"):
+    if accept and record.get("accept_command"):
         lines.append(f"{INDENT}accept with: {record['accept_command']}")
     return lines
+
+
+def scene_accept_command(scene: str, frames: Sequence[Mapping[str, Any]]) -> str:
+    """The one command that accepts a whole scene, when every one of its frames (two or
+    more) failed or is missing and has its own; ``""`` otherwise."""
+    commands = [str(f.get("accept_command") or "") for f in frames]
+    if len(frames) < 2 or not all(commands):
+        return ""
+    if any(str(f.get("status")) not in (Status.FAIL, Status.MISSING) for f in frames):
+        return ""
+    label = record_label(frames[0])
+    words = shlex.split(commands[0])
+    return shlex.join([scene if word == label else word for word in words])
+
+
+def _scene_accept_note(scene: str, command: str) -> list[str]:
+    if not command:
+        return []
+    return [f"NOTE    {printable(scene)}: every frame failed or is missing; accept them all with: "
+            f"{command}"]  # fmt: skip
 
 
 def _evidence(record: Mapping[str, Any]) -> dict[str, str]:
@@ -92,14 +114,16 @@ def report_lines(run: RunResult, *, verbose: bool = False, quiet: bool = False) 
     for scene in run.scenes:
         if scene.error:
             lines.append(f"ERROR   {printable(scene.scene)}: {scene.error}")
+        whole = scene_accept_command(scene.scene, [f.to_dict() for f in scene.frames])
         for frame in scene.frames:
             if frame.status in FAILING and frame.message != scene.error:
-                lines += problem_lines(frame)
+                lines += problem_lines(frame, accept=not whole)
         for check in scene.checks:
             if check.status in FAILING:
                 lines += problem_lines(check)
             elif check.status == Status.MEASURED:
                 measured.append(check)
+        lines += _scene_accept_note(scene.scene, whole)
         if not quiet:
             lines += [f"NOTE    {printable(scene.scene)}: {note}" for note in scene.notes]
     if quiet:
@@ -120,21 +144,24 @@ def document_report_lines(document: Mapping[str, Any]) -> list[str]:
         name, error = printable(scene.get("scene", "")), scene.get("error") or ""
         if error:
             lines.append(f"ERROR   {name}: {error}")
-        for frame in _records(scene.get("frames")):
+        frames = _records(scene.get("frames"))
+        whole = scene_accept_command(str(scene.get("scene", "")), frames)
+        for frame in frames:
             if frame.get("status") in _FAILING and frame.get("message") != error:
-                lines += record_problem_lines(frame)
+                lines += record_problem_lines(frame, accept=not whole)
         for check in _records(scene.get("checks")):
             if check.get("status") in _FAILING:
                 lines += record_problem_lines(check)
             elif check.get("status") == Status.MEASURED:
                 measured += 1
+        lines += _scene_accept_note(str(scene.get("scene", "")), whole)
         lines += [f"NOTE    {name}: {note}" for note in scene.get("notes") or ()]
     if measured:
         lines.append(_measured_count(measured, "shown in the report"))
     return lines
 
 
-def _records(values: object) -> Iterable[Mapping[str, Any]]:
+def _records(values: object) -> list[Mapping[str, Any]]:
     return [v for v in values if isinstance(v, Mapping)] if isinstance(values, list) else []
 
 

@@ -6,6 +6,8 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from harness.judge.compare import Metrics
 from harness.judge.explain import Explanation, Moved, PoseChange
 from harness.judge.pose import PoseTolerance
@@ -27,6 +29,7 @@ from harness.results.text import (
 )
 from harness.scene.scene import Expect, ImageRef
 from harness.scene.tolerance import Tolerance
+from tests.conftest import Project
 
 METRICS = Metrics(
     differing_pixels=536, differing_fraction=0.00818, coverage_mismatch=0, max_color_error=245,
@@ -183,3 +186,29 @@ def test_a_failure_told_as_a_rotation_says_so_in_its_details() -> None:
         "(pixels failing on colour, coverage or depth: 536 on the cube)"
     )
     assert record_problem_lines(json.loads(json.dumps(frame.to_dict()))) == lines
+
+
+def test_a_scene_whose_every_frame_fails_or_is_missing_gets_one_accept_hint(
+    capsys: pytest.CaptureFixture[str], project: Project
+) -> None:
+    """A new scene's frames are all missing: one command accepts them all, not one a frame;
+    it works when pasted."""
+    import shlex
+
+    from harness.cli import main
+
+    project.write_scene("tiny", [0, 40])
+    assert main(["check", *project.args("--out", str(project.out))]) == 1
+    out = capsys.readouterr().out
+    assert "accept with:" not in out
+    (note,) = [line for line in out.splitlines() if "accept them all with:" in line]
+    assert note.startswith("NOTE    tiny: every frame failed or is missing; accept them all with: ")
+    command = shlex.split(note.partition("accept them all with: ")[2])
+    assert command[:2] == ["harness", "accept"]
+    assert main(command[1:]) == 0
+    assert "accept: 2 added" in capsys.readouterr().out
+    project.write_scene("tiny", [0, 40, 90])  # now one frame missing, the others pass
+    assert main(["check", *project.args("--out", str(project.out))]) == 1
+    out = capsys.readouterr().out
+    assert "accept them all" not in out
+    assert "accept with: harness accept --from" in out
