@@ -200,7 +200,16 @@ def _plan(
                 continue
             broken = _broken_checks(record, frame["frame"])
             if broken:
-                refusals.append(f"{label}: check {broken[0]} failed in that run")
+                check, other = broken[0]
+                also = (
+                    f"; it compares {name}/{other} too, which no accept of {label} changes"
+                    if other != frame["frame"]
+                    else ""
+                )
+                refusals.append(
+                    f"{label}: check {check} failed in that run{also}: fix the scene "
+                    "(or the code), check again, then accept"
+                )
                 continue
             try:
                 candidate = _candidate(folder, name, frame)
@@ -313,14 +322,16 @@ def _checked_selection(selection: Selection, scenes: dict[str, Any], path: Path)
     )
 
 
-def _broken_checks(record: dict[str, Any], frame: str) -> list[str]:
-    """The checks of the run that involve ``frame`` and failed or errored, as labels."""
-    return [
-        f"{c['first']} {c['expect']} {c['second']}"
-        for c in record.get("checks", [])
-        if c["status"] in BROKEN_CHECK
-        and frame in (c["first"].partition(":")[0], c["second"].partition(":")[0])
-    ]
+def _broken_checks(record: dict[str, Any], frame: str) -> list[tuple[str, str]]:
+    """The checks of the run that involve ``frame`` and failed or errored: each as its
+    label and the other frame it compares (``frame`` itself for one of its own)."""
+    broken = []
+    for c in record.get("checks", []):
+        first, second = c["first"].partition(":")[0], c["second"].partition(":")[0]
+        if c["status"] in BROKEN_CHECK and frame in (first, second):
+            other = second if first == frame else first
+            broken.append((f"{c['first']} {c['expect']} {c['second']}", other))
+    return broken
 
 
 def _candidate(folder: Path, scene: str, frame: dict[str, Any]) -> Candidate:

@@ -170,6 +170,7 @@ def test_a_frame_whose_check_failed_in_that_run_is_refused(
     status, out, _ = run(capsys, *accept(project=project))
     assert status == 1
     assert "REFUSED pair/a: check a:quaternion agree b:quaternion failed in that run" in out
+    assert "it compares pair/b too, which no accept of pair/a changes" in out  # the other
     assert project.snapshot() == before
 
 
