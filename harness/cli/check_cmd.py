@@ -73,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
 
         select_backend(args.backend)
         process = render_process(args.backend)
+    from harness.judge.compare import import_metrics
     from harness.results.github import publish
     from harness.results.junit import write_junit
     from harness.results.model import summary_lines, write_results
@@ -80,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
     from harness.run.dispatch import RunOptions, run_suite
     from harness.run.evidence import EvidenceFolder
 
+    if process is not None:  # while the child starts, not at the first measured frame
+        import_metrics()
     suite = load_selected(args.scenes, args.scenes_selected, args.backend, args.timeout)
     evidence = EvidenceFolder(args.out, golden_root=args.golden)
     evidence.reset()

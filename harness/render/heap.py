@@ -1,29 +1,12 @@
 """Keep the memory a rendering process frees, so that its next frame need not fault it in.
 
-glibc's malloc gives a block above its *mmap threshold* pages of its own,
-returned to the kernel when the block is freed, and gives back free memory
-at the top of its heap once more than the *trim threshold* of it lies there.
-Both thresholds adapt to the largest block freed so far (up to 32 MiB, with
-trimming at twice that), which suits a loop that frees each image before it
-renders the next, as the bare render loop of ``benchmarks/bare_render.py``
-does.  ``check`` holds a frame's images until the checks that need them are
-done (four images of colour and depth, 28 MB at 1024²) and then drops them
-together: more than the trim threshold, so every frame's memory went back to
-the kernel and the next frame's renders faulted it in again, one zeroed
-page at a time.  Rendering 200 images at 1024² and dropping them four at a
-time took 214,000 minor page faults against 37,000 one at a time, and
-1.16–1.44 times as long (five runs); ``tests/test_heap.py`` holds the effect
-on such a pattern.
-
-:func:`keep_freed_memory` fixes both thresholds high instead.  The peak
-memory is unchanged, but a process no longer shrinks after it: it keeps up
-to :data:`TRIM_THRESHOLD` of freed memory, which its next frames reuse (each
-``-j`` worker its own).  Only the processes the harness owns call it (the
-``harness`` command and its worker processes), not the pytest plugin, which
-lives in the user's process; and not where the person running it has set
-malloc's thresholds already (``MALLOC_MMAP_THRESHOLD_``,
-``MALLOC_TRIM_THRESHOLD_``, or ``glibc.malloc`` tunables in
-``GLIBC_TUNABLES``).
+glibc's malloc hands freed memory back to the kernel once more than its
+(adaptive) trim threshold lies free, and ``check`` drops a frame's images
+together: at large sizes, every frame's memory went back, and the next frame
+faulted it in again page by page.  :func:`keep_freed_memory` fixes malloc's
+thresholds high instead, in the processes the harness owns (the ``harness``
+command and its workers; never the pytest plugin's, which is the user's), unless
+the environment sets them.
 """
 
 from __future__ import annotations

@@ -1,25 +1,14 @@
-"""Colour and depth read back from pyrender's context: pyrender's bytes, with fewer passes.
+"""Colour and depth read back from pyrender's context: pyrender's bytes, in fewer passes.
 
-pyrender turns the depth buffer's window depths d ∈ [0, 1] into distances
-along the view axis, ``2nf / (f + n − (2d − 1)(f − n))`` (``2n / (1 − (2d −
-1))`` without a far plane), and 0 where nothing was drawn (d = 1), in
-float32 with numpy over the whole image: four passes and a boolean gather
-and scatter, 3.2 ms at 1024² (of a 15 ms render) and 0.11 ms at 256² on
-this project's machine (medians over ten of the benchmark's frames).
-:func:`linear_depth` finds the smallest box that holds every drawn pixel,
-applies the same float32 operations in the same order to the box alone, and
-zeroes the rest: 0.76 and 0.053 ms.  Each drawn pixel
-goes through the same operations on the same values, so the result is
-pyrender's bit for bit: ``tests/test_readback.py`` compares the two on
-renders of both backends, and every golden's recorded hash compares them
-over the suite.
-
-:func:`read_back_directly` makes one pyrender ``OffscreenRenderer`` read
-back this way, on either path pyrender takes: the default framebuffer
-(OSMesa, ``read_color_buf`` and ``read_depth_buf``) and its own framebuffers
-(EGL, ``_read_main_framebuffer``), each restated from pyrender 0.1.45 but for
-the depth arithmetic and :func:`_read_pixels`.  pyrender is pinned exactly
-(``pyproject.toml``); the tests would see a new version's change.
+:func:`linear_depth` turns window depths into pyrender's distances within the
+smallest box that holds every drawn pixel, with pyrender's float32 operations
+in pyrender's order, so that the result is pyrender's bit for bit.
+:func:`read_back_directly` makes one pyrender ``OffscreenRenderer`` read back
+this way, on both of pyrender's paths: the default framebuffer (OSMesa) and its
+own framebuffers (EGL), each method restated from pyrender 0.1.45 (pinned
+exactly in ``pyproject.toml``; ``tests/render/test_readback.py`` compares them
+with pyrender's).  :func:`reading_into` reads a render straight into a caller's
+arrays (the render process's shared memory).
 """
 
 from __future__ import annotations

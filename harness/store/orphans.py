@@ -30,7 +30,6 @@ from harness.scene.names import check_name
 from harness.store.golden import COLOR_SUFFIX, DEPTH_SUFFIX, MANIFEST, GoldenStore, golden_scenes
 from harness.store.variants import VARIANT_PREFIX
 
-
 UpdateCommand = Callable[..., str]
 
 

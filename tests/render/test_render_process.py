@@ -7,15 +7,14 @@ import os
 import pickle
 import resource
 import signal
-import socket
 import subprocess
 import sys
 import textwrap
 import threading
 import time
 from collections.abc import Iterator
+from multiprocessing.shared_memory import SharedMemory
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -25,18 +24,18 @@ from harness.geometry import matrices
 from harness.render import render_process as render_process_module
 from harness.render.image import RenderedImage
 from harness.render.render_process import (
-    ANSWERS_AT_ONCE,
     RenderProcess,
     _Child,
     _Ring,
     _slots_for,
-    _spawn,
     end_render_processes,
     render_process,
 )
 from harness.render.renderer import PyrenderRenderer, RenderRequest, shared_renderer
 from harness.timeout import WorkTimedOut, deadline
 from tests.conftest import ROOT
+
+pytestmark = pytest.mark.slow  # each test starts, kills or times out a render process
 
 SIZES = [(64, 48), (96, 96)]
 
@@ -91,6 +90,7 @@ def rendered_once(process: RenderProcess) -> tuple[RenderRequest, _Child]:
 def pid(process: RenderProcess) -> int:
     child = process._child
     assert child is not None
+    assert child.process.pid is not None
     return child.process.pid
 
 
@@ -121,22 +121,6 @@ def test_an_image_stays_as_it_was_when_its_slot_is_used_again(process: RenderPro
     assert not np.array_equal(images[0].color, images[1].color)
     with pytest.raises(ValueError, match="read-only"):
         images[0].color[0, 0, 0] = 1
-
-
-def test_an_image_the_same_as_the_last_shares_its_arrays_which_no_one_can_change(
-    process: RenderProcess, gl: PyrenderRenderer
-) -> None:
-    """The representations of a frame agree: their images are copied out of the ring once."""
-    one, other = requests(2)
-    first, again, moved = process.render_each([one, one, other])
-    assert again.color is first.color
-    assert again.depth is first.depth
-    assert again.same_pixels(first)
-    assert moved.color is not first.color
-    assert not moved.same_pixels(first)
-    assert same(moved, render(gl, other))
-    for array in (first.color, first.depth, moved.color, moved.depth):
-        assert not array.flags.writeable
 
 
 def test_the_child_is_handed_the_requests_before_they_are_taken(process: RenderProcess) -> None:
@@ -200,118 +184,93 @@ def test_provenance_asked_with_the_context_is_asked_again_of_a_child_that_replac
     assert pid(process) != stopped
 
 
-def answered_together(size: tuple[int, int], messages: list[tuple[Any, ...]]) -> list[int]:
-    """How many answers each message of a fresh child holds, for a ring of ``size`` and
-    then ``messages``, all sent before it reads any (it is still importing pyrender)."""
-    child = _spawn("osmesa", first=0)
-    child.sock.settimeout(60)
-    try:
-        ring, fd = _Ring.create(size)
-        socket.send_fds(child.sock, [pickle.dumps(("ring", size, ring.slots))], [fd])
-        os.close(fd)
-        for message in messages:
-            child.sock.send(pickle.dumps(message))
-        counts: list[int] = []
-        while sum(counts) < 1 + len(messages):
-            answers = pickle.loads(child.sock.recv(1 << 16))
-            assert all(kind == "ok" for kind, _ in answers), answers
-            counts.append(len(answers))
-    finally:
-        child.process.kill()
-        child.process.wait()
-        child.sock.close()
-    return counts
-
-
-def test_the_child_answers_requests_that_wait_together_in_order_at_most_four_at_once(
-    gl: PyrenderRenderer,
-) -> None:
-    child = _spawn("osmesa", first=0)
-    child.sock.settimeout(60)
-    try:
-        for _ in range(6):
-            child.sock.send(pickle.dumps(("provenance",)))
-        messages = [pickle.loads(child.sock.recv(1 << 16)) for _ in range(2)]
-    finally:
-        child.process.kill()
-        child.process.wait()
-        child.sock.close()
-    assert [len(m) for m in messages] == [ANSWERS_AT_ONCE, 6 - ANSWERS_AT_ONCE]
-    assert all(answer == ("ok", gl.provenance) for m in messages for answer in m)
-
-
 @pytest.mark.parametrize(
-    ("size", "slots", "counts"),
+    ("size", "room", "slots"),
     [
-        ((256, 256), 64, [1 + 3]),  # the ring's answer and three renders' together
-        ((512, 512), 18, [1 + 1, 1, 1]),  # a render's answer never waits: 18 slots
-        ((1024, 1024), 8, [1 + 1, 1, 1]),
+        ((1, 1), 1 << 40, 64),  # at most 64
+        ((256, 256), 1 << 40, 64),  # 64 MiB hold 146 images of 448 KiB
+        ((512, 512), 1 << 40, 36),  # and 36 of 1.75 MiB
+        ((1024, 1024), 1 << 40, 9),  # and 9 of 7 MiB
+        ((4096, 4096), 1 << 40, 2),  # none of 112 MiB: 2 all the same
+        ((1024, 1024), 64 << 20, 4),  # half of a container's 64 MiB holds 4
+        ((4096, 4096), 64 << 20, 0),  # and not one of these
     ],
 )
-def test_a_render_s_answer_waits_for_others_only_where_the_ring_has_slots_to_spare(
-    size: tuple[int, int], slots: int, counts: list[int]
+def test_a_ring_holds_as_many_slots_as_its_memory_and_the_room_for_it_allow(
+    size: tuple[int, int], room: int, slots: int
 ) -> None:
-    """An answer held back keeps its slot from the renders ahead: 64 slots (256²) hold
-    up to four answers, 18 (512²) and 8 (1024²) none, so a small ring never stalls."""
-    ring, fd = _Ring.create(size)
-    os.close(fd)
-    assert ring.slots == slots  # 32 MiB of 7-byte pixels, but at least 8 slots
-    turns = requests(3, size)
-    renders = [("render", size, slot, r.transform, r.pivot) for slot, r in enumerate(turns)]
-    assert answered_together(size, renders) == counts
+    assert _slots_for(size, room) == slots
+    if slots:
+        ring = _Ring(size, slots)
+        try:
+            assert ring.color.shape == (slots, size[1], size[0], 3)
+            assert ring.depth.shape == (slots, size[1], size[0])
+            seen = _Ring(size, name=ring.memory.name)  # as the child sees it
+            assert seen.slots == slots
+            seen.close(unlink=False)
+        finally:
+            ring.close()
 
 
-@pytest.mark.parametrize(
-    ("size", "slots"),
-    [
-        ((1, 1), 64),  # at most 64
-        ((256, 256), 64),  # 32 MiB hold 73 images of 448 KiB
-        ((512, 512), 18),  # and 18 of 1.75 MiB
-        ((1024, 1024), 8),  # 4 of 7 MiB: 8 at the least (56 MiB)
-        ((1920, 1080), 8),  # 2 of 13.8 MiB: 8 (111 MiB)
-        ((2048, 2048), 4),  # 8 of 28 MiB would pass 128 MiB, which holds 4
-        ((4096, 4096), 2),  # 128 MiB hold 1 of 112 MiB: 2 in any case
-    ],
-)
-def test_a_ring_holds_enough_slots_to_carry_the_child_over_a_pause_within_bounds(
-    size: tuple[int, int], slots: int
+def test_without_room_for_a_ring_the_renders_come_one_at_a_time_through_the_connection(
+    process: RenderProcess, gl: PyrenderRenderer, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    assert _slots_for(size) == slots
+    monkeypatch.setattr(render_process_module, "_room", lambda: 0)
+    ahead = requests(4)
+    for image, request in zip(process.render_each(ahead), ahead, strict=True):
+        assert same(image, render(gl, request))
+    child = process._child
+    assert child is not None
+    assert child.rings == {}
 
 
-def test_an_answer_that_came_with_a_message_whose_reading_was_stopped_is_dropped(
-    process: RenderProcess, monkeypatch: pytest.MonkeyPatch
+def test_a_ring_of_another_size_gives_its_room_back_once_it_owes_nothing(
+    process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    """A time limit that lands while a message of answers is copied out ends the child;
-    the answer of the render waited for, copied out already, is not left behind."""
+    list(process.render_each(requests(2, SIZES[0])))
+    child = process._child
+    assert child is not None
+    small = child.rings[SIZES[0]]
+    larger = requests(3, SIZES[1])
+    for image, request in zip(process.render_each(larger), larger, strict=True):
+        assert same(image, render(gl, request))
+    assert list(child.rings) == [SIZES[1]]
+    with pytest.raises(FileNotFoundError):
+        SharedMemory(small.memory.name)  # unlinked
+
+
+def test_a_time_limit_that_lands_while_an_image_is_copied_out_ends_the_child(
+    process: RenderProcess, gl: PyrenderRenderer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The answer was read and its slot is half copied: the child's ring and its order
+    cannot be trusted, so it is ended, and the renders after are a new child's."""
     ahead = requests(8)
-    render(process, ahead[0])  # the ring is made and the context warm
-    process.provenance  # noqa: B018  (its answer is taken)
-    stopped = pid(process)
-    os.kill(stopped, signal.SIGSTOP)  # the renders below all wait when it goes on,
-    threading.Timer(0.3, os.kill, (stopped, signal.SIGCONT)).start()  # so four come at once
     copies = 0
-    copy_out = render_process_module._copy_out
+    copy_out = _Ring.copy_out
 
-    def copy_then_stop(*args: Any) -> Any:
+    def copy_then_stop(ring: _Ring, slot: int) -> RenderedImage:
         nonlocal copies
         copies += 1
         if copies == 2:
-            raise WorkTimedOut("the limit, on the second answer of the message")
-        return copy_out(*args)
+            raise WorkTimedOut("the limit, while the second image is copied out")
+        return copy_out(ring, slot)
 
-    monkeypatch.setattr(render_process_module, "_copy_out", copy_then_stop)
+    monkeypatch.setattr(_Ring, "copy_out", copy_then_stop)
+    images = process.render_each(ahead)
+    assert same(next(images), render(gl, ahead[0]))
     with pytest.raises(WorkTimedOut):
-        next(process.render_each(ahead))
-    assert process._answers == {}
-    assert process._child is None  # ended: its numbering cannot be trusted
+        next(images)
+    assert process._child is None  # ended
+    monkeypatch.undo()
+    for image, request in zip(process.render_each(ahead[:3]), ahead[:3], strict=True):
+        assert same(image, render(gl, request))
 
 
 def test_a_child_that_dies_fails_the_render_waited_for_and_the_next_starts_a_new_one(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one, child = rendered_once(process)
-    dead = child.process.pid
+    one, _ = rendered_once(process)
+    dead = pid(process)
     os.kill(dead, signal.SIGSTOP)  # it cannot answer the request below before it dies
     threading.Timer(0.3, os.kill, (dead, signal.SIGKILL)).start()
     with pytest.raises(RenderFailed, match="the osmesa render process was killed by SIGKILL"):
@@ -326,7 +285,7 @@ def test_a_child_found_dead_while_it_owed_nothing_is_replaced_before_the_next_re
 ) -> None:
     one, child = rendered_once(process)
     child.process.kill()
-    child.process.wait()
+    child.process.join()
     assert same(render(process, one), render(gl, one))
     assert pid(process) != child.process.pid
 
@@ -356,8 +315,8 @@ def test_renders_owed_by_a_child_that_died_are_never_taken_from_the_next(
 def test_a_time_limit_stops_the_wait_and_ends_a_child_that_hangs(
     process: RenderProcess, gl: PyrenderRenderer
 ) -> None:
-    one, child = rendered_once(process)
-    hung = child.process.pid
+    one, _ = rendered_once(process)
+    hung = pid(process)
     os.kill(hung, signal.SIGSTOP)  # as if stuck in the driver
     started = time.monotonic()
     with pytest.raises(WorkTimedOut), deadline(0.5, "the hung render"):
@@ -407,6 +366,15 @@ def test_a_terminal_s_ctrl_c_as_the_child_starts_is_this_process_s_alone() -> No
     assert "Traceback" not in done.stderr
 
 
+def test_the_child_ignores_sigint_in_a_process_group_of_its_own(process: RenderProcess) -> None:
+    process.provenance  # noqa: B018  (the child has started)
+    child = pid(process)
+    assert os.getpgid(child) == child != os.getpgrp()
+    status = Path(f"/proc/{child}/status").read_text()
+    ignored = int(next(line for line in status.splitlines() if line.startswith("SigIgn:"))[7:], 16)
+    assert ignored & (1 << (signal.SIGINT - 1))
+
+
 def test_the_child_imports_this_harness_not_one_in_the_current_folder(
     tmp_path: Path, process: RenderProcess
 ) -> None:
@@ -454,15 +422,6 @@ def alive(pid: int) -> bool:
     return state != "Z"
 
 
-def test_work_meanwhile_is_done_once_while_the_child_starts(process: RenderProcess) -> None:
-    done: list[bool] = []
-    process.meanwhile(lambda: done.append(True))
-    assert done == []  # not when it is handed over: when this process would wait
-    process.provenance  # noqa: B018
-    render(process, requests(1)[0])
-    assert done == [True]
-
-
 def test_one_render_process_per_backend_and_process() -> None:
     assert render_process("osmesa") is render_process("osmesa")
 
@@ -475,11 +434,11 @@ def test_the_render_process_asked_for_again_starts_its_child_again_at_once() -> 
     assert render_process("osmesa")._child is not None
 
 
-def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
+def test_a_child_whose_connection_is_past_file_descriptor_1023_renders(
     gl: PyrenderRenderer,
 ) -> None:
-    """The child keeps the socket's number, and a parent may hold thousands of files:
-    nothing waits on it with ``select``, which takes numbers below 1024 only."""
+    """A parent may hold thousands of files: nothing waits on the connection with
+    ``select``, which takes numbers below 1024 only."""
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
     if hard != resource.RLIM_INFINITY and hard < 1200:
         pytest.skip(f"this machine allows {hard} open files")
@@ -492,7 +451,7 @@ def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
         try:
             child = high._child
             assert child is not None
-            assert child.sock.fileno() >= 1024
+            assert child.conn.fileno() >= 1024
             many = requests(6)
             images = list(high.render_each(many))
         finally:
@@ -505,26 +464,6 @@ def test_a_child_started_with_its_socket_past_file_descriptor_1023_renders(
         assert same(image, render(gl, request))
 
 
-def test_images_are_shared_only_when_their_bytes_are_the_same() -> None:
-    from harness.render.render_process import _same
-
-    depth = np.zeros((5, 7), np.float32)
-    assert _same(depth, depth.copy())
-    negative = depth.copy()
-    negative[4, 6] = -0.0  # equal as a number, another golden hash
-    assert not _same(negative, depth)
-    words = np.zeros((4, 8), np.float32)  # 128 bytes: compared as 8-byte words
-    negative_word = words.copy()
-    negative_word[3, 7] = -0.0
-    assert _same(words, words.copy())
-    assert not _same(negative_word, words)
-    color = np.zeros((5, 7, 3), np.uint8)  # 105 bytes: no 8-byte words
-    changed = color.copy()
-    changed[4, 6, 2] = 1
-    assert _same(color, color.copy())
-    assert not _same(changed, color)
-
-
 def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
     """What ``harness.cli.end_process`` calls: the child is waited for (its time is the
     command's), and so is one let go as a run ended; a later render, in a process that
@@ -534,8 +473,8 @@ def test_the_command_s_end_kills_and_reaps_its_render_processes() -> None:
     shared.close(wait=False)  # as check does when its run is done
     _, child = rendered_once(shared)
     end_render_processes()
-    assert let_go.process.returncode is not None
-    assert child.process.returncode is not None
+    assert let_go.process.exitcode == -signal.SIGKILL
+    assert child.process.exitcode == -signal.SIGKILL
     assert shared._child is None
     assert render(shared, one).size == one.size
 
@@ -545,11 +484,12 @@ def test_a_child_let_go_without_waiting_is_killed_now_and_reaped_by_the_next_clo
 ) -> None:
     one, child = rendered_once(process)
     process.close(wait=False)
-    assert child.process.returncode is None  # not waited for
-    assert child.sock.fileno() == -1
+    assert process._unreaped == [child.process]  # not waited for
+    assert child.conn.closed
     assert same(render(process, one), render(gl, one))  # a new child renders
     process.close()
-    assert child.process.returncode == -signal.SIGKILL
+    assert process._unreaped == []
+    assert child.process.exitcode == -signal.SIGKILL
 
 
 def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
@@ -566,6 +506,7 @@ def test_children_let_go_are_reaped_once_gone_without_waiting_for_a_close(
         gone.append(child.process)
     assert process._unreaped == gone[-1:]
     for earlier in gone[:-1]:
+        assert earlier.pid is not None
         with pytest.raises(ChildProcessError):
             os.waitpid(earlier.pid, os.WNOHANG)  # reaped already
 
@@ -600,8 +541,8 @@ def test_the_child_loads_neither_pyrender_s_viewer_nor_scipy_and_renders_as_this
         textwrap.dedent(
             f"""
             import importlib.util, pickle, sys
-            from harness.render.render_process import _warm_up
-            _warm_up("osmesa")
+            from harness.render.render_process import _without_what_rendering_never_uses
+            _without_what_rendering_never_uses()
             import numpy as np
             import pyrender
             from harness.render.renderer import shared_renderer
