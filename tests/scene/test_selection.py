@@ -73,14 +73,12 @@ def test_a_frame_pattern_is_the_frames_it_matches() -> None:
 
     known = {"tumble": ["aa_x90", "aa_y90", "eul_y90"], "spin": ["a", "b"]}
     chosen = Selection.parse(["tumble/aa*", "spin/b"]).expanded(known)
-    assert chosen.named("tumble") == {"aa_x90", "aa_y90"}
+    assert chosen.named("tumble") == frozenset({"aa_x90", "aa_y90"})
     assert chosen.includes("tumble", "aa_y90")
     assert not chosen.includes("tumble", "eul_y90")
-    assert chosen.named("spin") == {"b"}
-    assert Selection.parse(["tumble/[ae]*_y90"]).expanded(known).named("tumble") == {
-        "aa_y90",
-        "eul_y90",
-    }
+    assert chosen.named("spin") == frozenset({"b"})
+    both = Selection.parse(["tumble/[ae]*_y90"]).expanded(known).named("tumble")
+    assert both == frozenset({"aa_y90", "eul_y90"})
 
 
 def test_a_pattern_that_matches_no_frame_is_a_usage_error_listing_them() -> None:
