@@ -1,10 +1,10 @@
 """Reading and writing image files with OpenImageIO.
 
-Colour is 8-bit RGB PNG with string metadata (PNG text chunks); depth is a
+Colour is 8-bit RGB PNG, its pixels and nothing else; depth is a
 single-channel float32 OpenEXR (channel ``Z``, lossless zip).  Every failure
 is an :class:`~harness.errors.ImageFileError` that names the file.
 
-Files are byte-reproducible: the same pixels and metadata give the same
+Files are byte-reproducible: the same pixels give the same
 bytes.  Compression is fixed (:data:`PNG_COMPRESSION_LEVEL`,
 :data:`EXR_COMPRESSION`), and the EXR carries no time stamp: OpenImageIO
 stamps the current time into an EXR header (``capDate``, read back as
@@ -43,7 +43,6 @@ from harness.files.bounded_files import FileRefused, read_head
 if TYPE_CHECKING:
     import OpenImageIO as oiio
 
-METADATA_PREFIX = "harness:"
 #: zlib level of PNG's deflate (OpenImageIO's default, stated so it cannot drift).
 PNG_COMPRESSION_LEVEL = 6
 #: zlib's fastest level, for the pictures a run writes and nobody commits (evidence, report).
@@ -61,21 +60,15 @@ LFS_POINTERS = (
 
 
 def write_png(
-    path: Path,
-    color: NDArray[np.uint8],
-    metadata: dict[str, str] | None = None,
-    *,
-    compression: int = PNG_COMPRESSION_LEVEL,
+    path: Path, color: NDArray[np.uint8], *, compression: int = PNG_COMPRESSION_LEVEL
 ) -> None:
-    """Write ``(H, W, 3) uint8`` RGB, with ``metadata`` as ``harness:<key>`` text chunks, at
-    zlib level ``compression`` (pictures nobody commits use :data:`QUICK_COMPRESSION_LEVEL`)."""
+    """Write ``(H, W, 3) uint8`` RGB and nothing else, at zlib level ``compression``
+    (pictures nobody commits use :data:`QUICK_COMPRESSION_LEVEL`)."""
     import OpenImageIO as oiio
 
     height, width, channels = color.shape
     spec = oiio.ImageSpec(width, height, channels, oiio.UINT8)
     spec.attribute("png:compressionLevel", compression)
-    for key, value in (metadata or {}).items():
-        spec.attribute(METADATA_PREFIX + key, value)
     _write(path, spec, color)
 
 
@@ -91,17 +84,12 @@ def write_exr(path: Path, depth: NDArray[np.float32]) -> None:
     _write(path, spec, depth[..., None])
 
 
-def read_png(path: Path, *, size: Size | None = None) -> tuple[NDArray[np.uint8], dict[str, str]]:
-    """Read an 8-bit RGB image and its ``harness:`` metadata; ``size`` is what it must be."""
+def read_png(path: Path, *, size: Size | None = None) -> NDArray[np.uint8]:
+    """Read an 8-bit RGB image; ``size`` is what it must be."""
     import OpenImageIO as oiio
 
-    pixels, spec = _read(path, oiio.UINT8, channels=3, size=size)
-    metadata = {
-        a.name[len(METADATA_PREFIX) :]: str(a.value)
-        for a in spec.extra_attribs
-        if a.name.startswith(METADATA_PREFIX)
-    }
-    return np.ascontiguousarray(pixels, dtype=np.uint8), metadata
+    pixels, _ = _read(path, oiio.UINT8, channels=3, size=size)
+    return np.ascontiguousarray(pixels, dtype=np.uint8)
 
 
 def read_exr(path: Path, *, size: Size | None = None) -> NDArray[np.float32]:

@@ -95,7 +95,7 @@ class Candidate:
                     f"that {RESULTS} records"
                 )
         try:
-            color, _ = read_png(self.color)
+            color = read_png(self.color)
             image = RenderedImage(color=color, depth=read_exr(self.depth))
         except (ImageFileError, ValueError) as exc:
             raise Refused(str(exc)) from None

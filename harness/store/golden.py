@@ -162,7 +162,7 @@ class GoldenStore:
         """Decode a golden frame; any problem is a :class:`GoldenError` that names the file."""
         paths = self.paths(scene, frame)
         try:  # the header is checked against ``size`` before any pixel is decoded
-            color, _ = read_png(paths.color, size=size)
+            color = read_png(paths.color, size=size)
             depth = read_exr(paths.depth, size=size)
         except ImageFileError as exc:
             raise GoldenError(str(exc)) from None

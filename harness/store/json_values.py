@@ -3,9 +3,8 @@
 A scene's inputs may be built with numpy (``np.float32`` angles, ``np.int64``
 counts, arrays for axes) or tuples.  :func:`plain_json` turns them into the
 ``dict``/``list``/``str``/``int``/``float``/``bool``/``None`` values that
-JSON writes and reads back unchanged, so the manifest entry and the PNG
-metadata record the same thing, and an input compares equal to what an
-earlier update recorded for it.
+JSON writes and reads back unchanged, so an input compares equal to what an
+earlier update recorded for it in the manifest.
 """
 
 from __future__ import annotations

@@ -128,8 +128,9 @@ def test_update_then_check_round_trip(capsys: pytest.CaptureFixture[str], projec
         "a000.depth.exr", "a000.png", "a040.depth.exr", "a040.png",
         "a090.depth.exr", "a090.png", "manifest.json",
     ]  # fmt: skip
-    _, metadata = read_png(project.golden / "tiny" / "a040.png")
-    assert metadata == {}  # a golden holds its pixels alone: nothing of the machine
+    png = (project.golden / "tiny" / "a040.png").read_bytes()
+    assert b"tEXt" not in png  # a golden holds its pixels alone: nothing of the machine
+    assert b"iTXt" not in png
     manifest = json.loads((project.golden / "tiny" / "manifest.json").read_text())
     assert manifest["frames"]["a040"]["inputs"]["axis_angle"]["angle_deg"] == 40
     assert sorted(manifest["provenance"]) == ["backend", "gl_renderer"]
@@ -194,7 +195,7 @@ def test_update_rewrites_a_golden_whose_pixels_changed(
     project.write_scene("tiny")
     assert main(["update", *project.args()]) == 0
     golden = project.golden / "tiny" / "a040.png"
-    color, _ = read_png(golden)
+    color = read_png(golden)
     write_png(golden, np.ascontiguousarray(255 - color))  # someone damaged it
     capsys.readouterr()
     status, out, _ = run(capsys, "update", *project.args())
@@ -293,7 +294,7 @@ def test_measured_and_failing_checks_keep_both_images_and_their_diff(
     for second, status in (("b:quaternion", "measured"), ("b:matrix", "fail")):
         assert checks[second]["status"] == status
         evidence = checks[second]["evidence"]
-        first, other = read_png(Path(evidence["golden"]))[0], read_png(Path(evidence["actual"]))[0]
+        first, other = read_png(Path(evidence["golden"])), read_png(Path(evidence["actual"]))
         assert not np.array_equal(first, other)
         assert Path(evidence["diff"]).is_file()
     assert checks["a:matrix"]["evidence"]["actual"] is None  # a pass keeps nothing
@@ -556,8 +557,8 @@ def test_render_writes_every_frame(capsys: pytest.CaptureFixture[str], project: 
     assert "render: 12 images written" in text
     assert (out / "a040.png").is_file()
     assert (out / "a040.euler.png").is_file()
-    first, _ = read_png(out / "a040.png")
-    second, _ = read_png(out / "a040.matrix.png")
+    first = read_png(out / "a040.png")
+    second = read_png(out / "a040.matrix.png")
     assert np.array_equal(first, second)
 
 

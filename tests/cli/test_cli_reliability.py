@@ -463,8 +463,7 @@ def test_verify_decodes_goldens_whose_hashes_were_edited_to_match(
     project.write_scene("tiny")
     assert main(["update", *project.args()]) == 0
     png = project.golden / "tiny" / "a040.png"
-    pixels, metadata = read_png(png)
-    write_png(png, 255 - pixels, metadata)  # repainted ...
+    write_png(png, 255 - read_png(png))  # repainted ...
     manifest_path = project.golden / "tiny" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
     manifest["frames"]["a040"]["png_sha256"] = hashlib.sha256(png.read_bytes()).hexdigest()

@@ -93,7 +93,7 @@ def test_different_files_fail_and_write_a_diff_image(
     assert status == EXIT_FAILED
     assert out.splitlines()[-1] == "FAILURE"
     assert f"  diff image: {output}" in out
-    diff, _ = read_png(output)
+    diff = read_png(output)
     assert diff.max() > 0
     assert run(capsys, "diff", a, b, "--fail", "255")[0] == EXIT_OK
 

@@ -19,12 +19,13 @@ from harness.files.image_files import (
 )
 
 
-def test_png_round_trip_keeps_pixels_and_metadata(tmp_path: Path) -> None:
+def test_png_round_trip_keeps_the_pixels_and_writes_nothing_else(tmp_path: Path) -> None:
     color = np.random.default_rng(0).integers(0, 256, (5, 7, 3), dtype=np.uint8)
-    write_png(tmp_path / "a.png", color, {"scene": "spin", "inputs": '{"angle": 30}'})
-    pixels, metadata = read_png(tmp_path / "a.png")
-    assert np.array_equal(pixels, color)
-    assert metadata == {"scene": "spin", "inputs": '{"angle": 30}'}
+    write_png(tmp_path / "a.png", color)
+    assert np.array_equal(read_png(tmp_path / "a.png"), color)
+    data = (tmp_path / "a.png").read_bytes()
+    for chunk in (b"tEXt", b"zTXt", b"iTXt", b"tIME"):  # no text, no time stamp
+        assert chunk not in data
 
 
 def test_exr_round_trip_is_exact(tmp_path: Path) -> None:
@@ -80,7 +81,7 @@ def test_same_pixels_give_the_same_bytes(tmp_path: Path) -> None:
     color = rng.integers(0, 256, (32, 32, 3), dtype=np.uint8)
     for name in ("first", "second"):
         write_exr(tmp_path / f"{name}.exr", depth)
-        write_png(tmp_path / f"{name}.png", color, {"scene": "spin"})
+        write_png(tmp_path / f"{name}.png", color)
     assert (tmp_path / "first.exr").read_bytes() == (tmp_path / "second.exr").read_bytes()
     assert (tmp_path / "first.png").read_bytes() == (tmp_path / "second.png").read_bytes()
 

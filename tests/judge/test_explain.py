@@ -201,7 +201,7 @@ def test_unchanged_inputs_blame_the_code_or_the_renderer(
     manifest["provenance"]["gl_renderer"] = "Some Other Renderer"
     manifest_path.write_text(json.dumps(manifest))
     golden = project.golden / "turn" / "a.png"
-    color, _ = read_png(golden)
+    color = read_png(golden)
     color[40:44, 40:44] = 255 - color[40:44, 40:44]  # what another renderer might draw
     write_png(golden, color)
     capsys.readouterr()

@@ -62,7 +62,7 @@ def test_check_keeps_the_render_and_records_its_hashes(
         hashes = evidence["actual_hashes"]
         assert hashes["png_sha256"] == hashlib.sha256(png.read_bytes()).hexdigest()
         assert hashes["exr_sha256"] == hashlib.sha256(exr.read_bytes()).hexdigest()
-        color, _ = read_png(png)
+        color = read_png(png)
         image = RenderedImage(color=color, depth=read_exr(exr))
         assert (hashes["color_sha256"], hashes["depth_sha256"]) == (
             image.color_sha256,
@@ -112,7 +112,7 @@ def test_a_tampered_render_is_refused_in_one_line_and_nothing_is_written(
 ) -> None:
     regressed(project, capsys)
     kept = project.out / "tiny" / "a040.actual.png"
-    color, _ = read_png(kept)
+    color = read_png(kept)
     color[0, 0] ^= 1  # one bit of one pixel
     write_png(kept, np.ascontiguousarray(color))
     before = project.snapshot()
@@ -131,7 +131,7 @@ def test_pixels_unlike_the_recorded_ones_are_refused_even_if_the_file_hash_is_up
 ) -> None:
     regressed(project, capsys)
     kept = project.out / "tiny" / "a040.actual.png"
-    color, _ = read_png(kept)
+    color = read_png(kept)
     color[0, 0] ^= 1
     write_png(kept, np.ascontiguousarray(color))
     results_path = project.out / "results.json"

@@ -71,7 +71,7 @@ def test_frame_without_a_golden_writes_the_actual_images_only(tmp_path: Path) ->
     found = folder.frame("spin", "f1", image(200), None, Tolerance())
     assert found.actual == tmp_path / "out" / "spin" / "f1.actual.png"
     assert (found.golden, found.diff) == (None, None)
-    color, _ = read_png(found.actual)
+    color = read_png(found.actual)
     np.testing.assert_array_equal(color, image(200).color)
     assert sorted(p.name for p in (tmp_path / "out" / "spin").iterdir()) == [
         "f1.actual.depth.exr",
@@ -88,11 +88,9 @@ def test_frame_with_a_golden_writes_actual_expected_and_diff(tmp_path: Path) -> 
     assert found.golden is not None
     assert found.actual is not None
     assert found.diff is not None
-    np.testing.assert_array_equal(read_png(found.golden)[0], expected.color)
-    np.testing.assert_array_equal(read_png(found.actual)[0], actual.color)
-    np.testing.assert_array_equal(
-        read_png(found.diff)[0], diff_image(actual, expected, Tolerance())
-    )
+    np.testing.assert_array_equal(read_png(found.golden), expected.color)
+    np.testing.assert_array_equal(read_png(found.actual), actual.color)
+    np.testing.assert_array_equal(read_png(found.diff), diff_image(actual, expected, Tolerance()))
     # the golden's depth too, so that a downloaded out folder alone shows the depth difference
     kept_depth = tmp_path / "out" / "spin" / "f1.expected.depth.exr"
     np.testing.assert_array_equal(read_exr(kept_depth), expected.depth)
@@ -125,11 +123,11 @@ def test_an_image_kept_by_several_checks_is_written_once(tmp_path: Path) -> None
     assert one.golden.samefile(two.golden)  # ... and the second is a link to the first
     for kept in (one, two):
         assert kept.golden is not None
-        np.testing.assert_array_equal(read_png(kept.golden)[0], shared.color)
+        np.testing.assert_array_equal(read_png(kept.golden), shared.color)
     assert one.actual is not None
     assert two.actual is not None
     assert not one.actual.samefile(two.actual)  # other images: files of their own
-    np.testing.assert_array_equal(read_png(two.actual)[0], second.color)
+    np.testing.assert_array_equal(read_png(two.actual), second.color)
 
 
 def test_equal_pixels_of_another_image_are_written_again(tmp_path: Path) -> None:
