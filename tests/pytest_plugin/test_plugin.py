@@ -340,9 +340,10 @@ def test_under_xdist_without_out_the_paths_printed_are_where_the_evidence_is_mer
     ]
     assert len(attachments) == 4
     assert all(path.is_file() and path.is_relative_to(out) for path in attachments)
-    hints = [line.split("accept with: ")[1] for line in result.stdout.splitlines()
-             if "accept with: " in line and not line.startswith("FAILED ")]  # fmt: skip
-    assert len(hints) == 2  # one per failure; under CI=true -rA repeats each, untruncated
+    failures = result.stdout.split("short test summary info")[0]  # under CI, -rA repeats them
+    hints = [line.split("accept with: ")[1] for line in failures.splitlines()
+             if "accept with: " in line]  # fmt: skip
+    assert len(hints) == 2
     assert all(f"--from {out} " in hint for hint in hints)
     assert [pasted(hint) for hint in hints] == [0, 0]
     assert inner_pytest(scratch, "-n", "2").returncode == 0
