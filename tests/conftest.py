@@ -16,6 +16,14 @@ if TYPE_CHECKING:  # imported where used: a pytest run that needs neither does n
 
 ROOT = Path(__file__).resolve().parent.parent
 
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The ``slow`` tests first, in their order: under ``-n`` the workers start on the
+    long ones and share out the short ones after, instead of one worker finishing a
+    long test alone at the end."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 TINY_SCENE = """
 from harness.frames import Pose
 from harness.rotations import AxisAngle

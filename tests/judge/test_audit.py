@@ -474,7 +474,9 @@ def test_a_new_scene_updates_and_passes_the_suites_own_tests(
     capsys.readouterr()
     suite, store = load_suite(project.scenes), GoldenStore(project.golden)
     assert suite.names == ["tumble"]
-    test_runner.test_a_tenth_of_a_degree_fails_every_frame(suite, store)
+    test_runner.test_a_tenth_of_a_degree_fails_every_frame_with_and_without_cross_cpu_noise(
+        suite, store
+    )
     test_runner.test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(suite, store)
     test_every_committed_frame_is_trusted(suite, store)
     test_the_project_scenes_raise_no_warnings(suite)

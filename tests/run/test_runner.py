@@ -69,22 +69,6 @@ def test_re_render_passes_on_the_fast_path(suite: Suite, store: GoldenStore) -> 
 
 
 @pytest.mark.slow
-def test_a_tenth_of_a_degree_fails_every_frame(suite: Suite, store: GoldenStore) -> None:
-    escaped = []
-    for scene_name, frame_name in all_frames(suite):
-        loaded = scene_named(suite, scene_name)
-        frame = loaded.scene.frame(frame_name)
-        pose = frame.transforms()[frame.representations[0]]
-        for axis_name, axis in AXES.items():
-            error = matrices.rotation_about(
-                matrices.matrix_from_axis_angle(axis, 0.1, degrees=True), frame.pivot
-            )
-            if judged(loaded, store, frame_name, error @ pose) != Status.FAIL:
-                escaped.append(f"{scene_name}/{frame_name} about {axis_name}")
-    assert escaped == []
-
-
-@pytest.mark.slow
 def test_a_pivot_moved_by_five_thousandths_fails_every_turned_frame(
     suite: Suite, store: GoldenStore
 ) -> None:
@@ -407,36 +391,46 @@ def noisy(image: RenderedImage, rng: np.random.Generator) -> RenderedImage:
 
 
 @pytest.mark.slow
-def test_cross_cpu_noise_passes_and_a_tenth_of_a_degree_still_fails(
+def test_a_tenth_of_a_degree_fails_every_frame_with_and_without_cross_cpu_noise(
     suite: Suite, store: GoldenStore
 ) -> None:
-    """Every frame with noise passes; with noise, every 0.1° turn about x, y and z still
-    fails.  Judged by the verdict rule (:func:`rejections`: ``check``'s verdict without
-    the SSIM that noise over the whole image makes slow), and every 8th frame through
-    ``check``'s own path as well."""
+    """Every frame turned by 0.1° about each of :data:`AXES` fails as ``check`` judges it;
+    with noise, every frame passes and every 0.1° turn about x, y and z still fails.
+
+    The noisy images are judged by the verdict rule (:func:`rejections`: ``check``'s
+    verdict without the SSIM that noise over the whole image makes slow), and every 8th
+    noisy frame through ``check``'s own path as well.  Each turned frame renders once.
+    """
     rng = np.random.default_rng(8)
     renderer = shared_renderer("osmesa")
     wrong = []
     for index, (scene_name, frame_name) in enumerate(all_frames(suite)):
-        scene = scene_named(suite, scene_name).scene
+        loaded = scene_named(suite, scene_name)
+        scene = loaded.scene
         frame = scene.frame(frame_name)
         primary = frame.representations[0]
         pose = frame.transforms()[primary]
         image = noisy(renderer.render(pose, frame.pivot, scene.size), rng)
-        golden = store.load(scene_name, frame_name, scene.size)
-        if rejections(image, golden, scene.tolerance):
+        golden, tolerance = store.load(scene_name, frame_name, scene.size), scene.tolerance
+        if rejections(image, golden, tolerance):
             wrong.append(f"{scene_name}/{frame_name}: fails with noise")
         if index % 8 == 0:
             rendered = RenderedFrame(frame=frame, images={primary: image})
-            judged = judge_frame(scene, rendered, store, store.manifest(scene_name), None)
-            if judged.status != Status.PASS:
-                wrong.append(f"{scene_name}/{frame_name}: {judged.status} in check")
-        for axis_name, axis in list(AXES.items())[:3]:
+            judged_noisy = judge_frame(scene, rendered, store, store.manifest(scene_name), None)
+            if judged_noisy.status != Status.PASS:
+                wrong.append(f"{scene_name}/{frame_name}: {judged_noisy.status} in check")
+        for axis_name, axis in AXES.items():
             turn = matrices.matrix_from_axis_angle(axis, 0.1, degrees=True)
-            turned = matrices.rotation_about(turn, frame.pivot) @ pose
-            image = noisy(renderer.render(turned, frame.pivot, scene.size), rng)
-            if not rejections(image, golden, scene.tolerance):
-                wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} passes")
+            turned = renderer.render(
+                matrices.rotation_about(turn, frame.pivot) @ pose, frame.pivot, scene.size
+            )
+            rendered = RenderedFrame(frame=frame, images={primary: turned})
+            verdict = judge_frame(scene, rendered, store, store.manifest(scene_name), None)
+            if verdict.status != Status.FAIL:
+                wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} {verdict.status}")
+            with_noise = axis_name == "oblique" or rejections(noisy(turned, rng), golden, tolerance)
+            if not with_noise:
+                wrong.append(f"{scene_name}/{frame_name}: 0.1° about {axis_name} passes with noise")
     assert wrong == []
 
 

@@ -302,9 +302,8 @@ from pathlib import Path
 from harness.store.golden import GoldenStore
 from tests.store.test_journal import scene_state
 
-store, seen = GoldenStore(Path(sys.argv[1])), set()
-deadline = time.monotonic() + float(sys.argv[2])
-while time.monotonic() < deadline:
+store, seen, done = GoldenStore(Path(sys.argv[1])), set(), Path(sys.argv[2])
+while not done.exists():  # until both writers have finished
     with store.reading("scene"):
         seen.add(scene_state(store))
 print(" ".join(sorted(seen)))
@@ -325,16 +324,19 @@ def test_two_concurrent_updates_and_a_check_never_see_a_torn_scene(
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         for v in ("new", "old")
     ]  # fmt: skip
-    reader = subprocess.run(
-        [*run, CONCURRENT_READER, str(tmp_path), "4"],
-        env=env, cwd=ROOT, capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+    done = tmp_path.parent / f"{tmp_path.name}.done"
+    reader = subprocess.Popen([*run, CONCURRENT_READER, str(tmp_path), str(done)],
+                              env=env, cwd=ROOT, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)  # fmt: skip
     for writer in writers:
         out, err = writer.communicate(timeout=120)
         assert writer.returncode == 0, err
         assert out.strip() == "0", "a writer was refused although it waited"
-    assert reader.returncode == 0, reader.stderr
-    assert set(reader.stdout.split()) <= {"old", "new"}
+    done.touch()
+    seen, err = reader.communicate(timeout=120)
+    assert reader.returncode == 0, err
+    assert seen.split(), "the reader read nothing while the writers wrote"
+    assert set(seen.split()) <= {"old", "new"}
     assert scene_state(store) in {"old", "new"}
     assert leftovers(tmp_path) == []
 
