@@ -37,8 +37,12 @@ def scratch(tmp_path: Path) -> Path:
 
 
 def inner_pytest(root: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """pytest in ``root``, without hypothesis's plugin: this venv has it for the suite's own
+    tests, the projects these runs stand for do not use it, and it costs each process
+    (the run and its xdist workers) a third of a second of import."""
     return subprocess.run(
-        [sys.executable, "-m", "pytest", "-v", "-p", "no:cacheprovider", *args],
+        [sys.executable, "-m", "pytest", "-v", "-p", "no:cacheprovider",
+         "-p", "no:hypothesispytest", *args],
         cwd=root, capture_output=True, text=True, check=False, timeout=300,
     )  # fmt: skip
 
