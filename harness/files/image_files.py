@@ -1,27 +1,12 @@
-"""Reading and writing image files with OpenImageIO.
+"""Reading and writing image files with OpenImageIO, imported only by the functions that use it.
 
-Colour is 8-bit RGB PNG, its pixels and nothing else; depth is a
-single-channel float32 OpenEXR (channel ``Z``, lossless zip).  Every failure
-is an :class:`~harness.errors.ImageFileError` that names the file.
-
-Files are byte-reproducible: the same pixels give the same
-bytes.  Compression is fixed (:data:`PNG_COMPRESSION_LEVEL`,
-:data:`EXR_COMPRESSION`), and the EXR carries no time stamp: OpenImageIO
-stamps the current time into an EXR header (``capDate``, read back as
-``DateTime``) unless the spec's ``DateTime`` is set, and an empty one writes
-no attribute at all.
-
-OpenImageIO is imported by the functions that use it, so that a process
-that reads and writes no image file (``harness list``, a ``check`` whose
-frames all pass on the golden fast path and keep no evidence) never loads it.
-
-Reading trusts nothing in the file: it must be a regular file under the
-size cap of :mod:`harness.files.bounded_files` (no FIFO, no link to a device)
-and not a Git LFS pointer (:func:`check_image_file`: one line saying so, and
-to run ``git lfs pull``, instead of a decoder's complaint), and its header
-(OpenImageIO's spec) is checked — dimensions, channels and pixel format, and
-the size the caller expects — before a single pixel is decoded, so a small
-file that declares a huge image (a decompression bomb) costs nothing.
+Colour is 8-bit RGB PNG, its pixels and nothing else; depth is a single-channel float32
+OpenEXR (channel ``Z``, lossless zip).  The same pixels give the same bytes (fixed
+compression, :data:`PNG_COMPRESSION_LEVEL` and :data:`EXR_COMPRESSION`; no time stamp).
+Reading trusts nothing in the file: a regular file under the cap of
+:mod:`harness.files.bounded_files`, not a Git LFS pointer (:func:`check_image_file`), its
+header checked before a pixel is decoded.  Every failure is an
+:class:`~harness.errors.ImageFileError` naming the file.
 """
 
 from __future__ import annotations

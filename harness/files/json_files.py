@@ -1,16 +1,12 @@
 """JSON files that may be hostile, read one way: capped, UTF-8, parsed without surprises.
 
-A manifest is committed data and a results file often another job's
-artifact, so anything may be in either.  :func:`read_json` reads a file
-through :func:`~harness.files.bounded_files.read_bounded` (only a regular file,
-never more than the cap), decodes it as UTF-8 and parses it; each way it
-can fail is a :class:`JsonFileError` saying what is wrong, without the
-path, for the caller to put in its own words: a document nested too deep
-for the parser, or with a number too long for Python's integers, is refused
-like any other that is not JSON, not raised as ``RecursionError`` or
-``ValueError``.  :func:`json_kind` names a parsed value for a message.
-What the document must hold is each caller's schema
-(:mod:`harness.store.manifest`, :mod:`harness.results.reader`).
+:func:`read_json` reads a file (a manifest, another job's results) through
+:func:`~harness.files.bounded_files.read_bounded` and parses it as UTF-8 JSON.  Each way
+it can fail, a document nested too deep or a number too long for Python's integers
+included, is a :class:`JsonFileError` saying what is wrong, without the path, for the
+caller to put in its own words.  :func:`json_kind` names a parsed value for a message.
+What a document must hold is each caller's schema (:mod:`harness.store.manifest`,
+:mod:`harness.results.reader`).
 """
 
 from __future__ import annotations

@@ -1,13 +1,11 @@
 """A folder handed out as a zip (a CI artifact), unpacked only when every member is safe.
 
-GitHub Actions' ``upload-artifact`` and most CI systems hand a job's output
-folder back as a zip of the folder's contents.  :func:`unpacked` reads one
-into a fresh temporary folder, trusting nothing in it: every member must be
-a regular file or a folder, under a relative name that stays inside the
-folder, named once, and within the size caps, its declared size and its
-compression ratio checked before a byte is inflated.  A zip that breaks any
-rule is refused whole, in one line naming the zip and the member, before
-anything is written.
+:func:`unpacked` reads a zip of a folder's contents (as GitHub Actions' ``upload-artifact``
+hands one back) into a fresh temporary folder, trusting nothing in it: every member a
+regular file or a folder, under a relative name inside the folder, named once, within the
+size caps, its declared size and compression ratio checked before a byte is inflated.  A
+zip that breaks a rule is refused whole, in one line naming the zip and the member,
+before anything is written.
 """
 
 from __future__ import annotations

@@ -1,50 +1,12 @@
 """The audit: can every frame fail?  A golden is worth what it can catch.
 
-``update`` audits every frame before writing its golden, and ``harness
-audit`` runs the same audit without writing anything.  A frame passes when
-
-* **it is inside the view**: no cube pixel lies within :data:`MARGIN_PX`
-  pixels of the image border (the cube is told from the pivot marker by the
-  renderer's segmentation, :meth:`~harness.render.renderer.Renderer.segment`);
-* **it is big enough**: the cube covers at least :data:`MIN_COVERAGE` of the
-  frame;
-* **it is sensitive**: the frame re-rendered with the cube turned by
-  :data:`TURN_DEG` about each world axis through the pivot, and with the
-  pivot moved by :data:`SHIFT` along each world axis, fails the scene's own
-  tolerance against the frame as rendered: six perturbations, six failures;
-* **it shows its pose**: the pose read back from the frame's render
-  (:func:`~harness.judge.pose.read_pose`, from its colour and depth alone)
-  matches the pose its transform describes, within the backend's
-  :data:`~harness.judge.pose.AGREEMENT` (OSMesa: the rotation within 0.001°,
-  the centre within 1e-4), in what the frame determines: with two faces in
-  view the centre need only lie on the segment of their shared edge that
-  their pixels allow, with one face only its normal and its plane are
-  checked (:class:`~harness.judge.pose.Agreement`).  The rotation read back
-  comes from neither math path, so this catches a convention error they
-  share (in the stage, the camera, or a conversion both use), which "all
-  representations agree" cannot see.  A backend that does not draw the
-  stage's camera view (a test's fake renderer) is not read.
-
-A moved pivot turns ``x ↦ R(x − r) + r`` into ``x ↦ R(x − r − δ) + r + δ``:
-the cube moves by ``(I − R)·δ``, which is zero when ``R`` is the identity or
-``δ`` lies on ``R``'s axis.  Such a perturbation is *insensitive by
-construction*: it is not rendered, and its reason is recorded in the manifest
-(``harness list --frames`` shows it).  The marker stays at the declared
-pivot: the regression modelled is a wrong pivot in the maths, not on stage.
-
-A frame that is clipped, too small, unexpectedly insensitive or shows
-another pose than its transform's makes
-``update`` refuse its scene, unless the scene exempts it by name with a
-reason (``Scene(..., exempt={"frame": "why"})``).  :func:`scene_warnings`
-flags inputs that look like mistakes; they never refuse anything.
-
-The frame's audit record in the manifest (:meth:`FrameAudit.to_manifest`)
-also carries the scene's reasons for the frame: its ``exempt`` one (with the
-problems it excuses) and its ``agreement_exempt`` one (its representations
-need not agree with its primary one; see :mod:`harness.scene.scene`).  The
-pose check's figures are not recorded: they are the last bits of a fit,
-which would churn the manifest's bytes from one machine to the next;
-``harness audit`` prints each scene's worst.
+:func:`audit_frame` takes a frame, its transform, its render and a renderer, and gives a
+:class:`FrameAudit`: is the cube in view (:data:`MARGIN_PX`) and big enough
+(:data:`MIN_COVERAGE`), does the scene's tolerance catch it turned by :data:`TURN_DEG` or
+with its pivot moved by :data:`SHIFT` (:func:`perturbations`), and does it show the pose its
+transform describes (:func:`~harness.judge.pose.read_pose`).  ``update`` refuses a scene
+with a frame found wanting unless the scene exempts it, ``harness audit`` writes nothing,
+and :func:`scene_warnings` flags inputs that look like mistakes (``docs/internals.md``).
 """
 
 from __future__ import annotations

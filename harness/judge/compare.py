@@ -1,17 +1,10 @@
 """Compare two rendered frames: every metric, and one verdict.
 
-The verdict rule (measured, see the README): a frame passes when
-
-* at most ``max_differing_pixels`` pixels *differ*: some colour channel is off
-  by more than ``color_threshold`` levels, or geometry covers the pixel in one
-  image and not in the other; and
-* where both images have geometry, the depth never differs by more than
-  ``max_depth_error`` scene units.
-
-Colour alone is not enough: a 0.1° error moves only a few edge pixels, and
-its RMS is below pytest-mpl's default tolerance.  Depth sees it on every
-slanted face.  SSIM, PSNR and RMS are reported as evidence for people; they
-do not decide.
+A frame passes when at most ``max_differing_pixels`` pixels *differ* (some colour channel
+off by more than ``color_threshold`` levels, or geometry covering the pixel in one image
+and not in the other) and, where both images have geometry, depth never differs by more
+than ``max_depth_error`` scene units.  SSIM, PSNR and RMS are reported as evidence for
+people; they do not decide (why: the README, "How a frame is judged").
 """
 
 from __future__ import annotations

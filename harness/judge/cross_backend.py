@@ -1,60 +1,11 @@
 """Judging a frame rendered by one rasteriser against goldens made by another.
 
-OSMesa (the goldens) samples every pixel once, at its centre.  EGL renders
-with 4× MSAA.  Measured on the committed suite (``benchmarks/bench_backends.py``),
-the two differ in two ways only:
-
-* **colour and coverage** differ only in pixels next to an edge: a silhouette
-  or a face edge, where MSAA blends what the single centre sample takes whole
-  (at most 0.45 % of a frame);
-* **depth** differs inside faces by a tilt: the multisampled depth buffer is
-  resolved by taking *one* of the four samples (``glBlitFramebuffer`` of depth
-  copies a sample, it cannot average), the same one in every pixel.  Mesa's
-  4× pattern puts it at ``s = (−2/16, +6/16)`` of a pixel (image x right, y
-  down): the median offset fitted over the suite is (−0.1250, +0.3741).
-
-**The depth bound.**  Away from edges, a face's depth is smooth, so the depth
-EGL stores at pixel ``p`` is the depth at ``p + s``::
-
-    z_egl(p) = z(p + s) = z(p) + ∇z(p)·s + ½ sᵀ H(p) s
-
-with ``∇z`` the depth gradient per pixel, estimated from the golden by
-central differences, and ``|s| ≤ r``, ``r = √40/16 ≈ 0.395`` px, the largest
-sample offset of the standard 4× pattern.  The rasteriser is the same for
-the whole frame, so ``s`` is one vector per frame, not per pixel: the rule
-fits it by least squares over the frame's interior pixels, on the disc
-``|s| ≤ r`` (:func:`fit_offset`).  What remains at each pixel must then be what the expansion
-leaves out: the curvature term (``H ≈ 2∇z∇zᵀ/z`` for a plane seen in
-perspective: below 1e-6 here), the error of a gradient estimated from
-quantised depths, and the quantisation of both depth buffers (24 bits
-between the near and far planes: about 2e-6 at the cube's distance).  So
-every interior pixel must satisfy::
-
-    |z_actual(p) − z_golden(p) − ∇z(p)·s|  ≤  ε + κ·r·|∇z(p)|
-
-The gradient term covers the estimate of ∇z being off by a fraction κ of
-itself, which grows on the steepest faces; ``ε`` covers the quantisation.
-Measured over the suite (EGL against the committed goldens): with κ = 0.02
-the largest residual needs ε ≥ 1.2e-6 (ε = 2e-5 is 16 times that); with
-ε = 2e-5 it needs κ ≥ 0.011 (κ = 0.02 is 1.8 times that).  Frames that show
-faces of one gradient direction only pin down ``s`` along it; the fit on the
-disc then takes the best offset there, which is why it is constrained rather
-than clipped.  A per-pixel bound without the common offset,
-``|Δz| ≤ r·|∇z| + ε``, was measured too: it fails 8 unperturbed EGL frames and
-passes three 0.5° turns, so it is not used.
-
-**Edges** are found in the golden alone: between two 4-neighbours where
-coverage changes, where some colour channel changes by more than the
-tolerance's ``color_threshold``, or where depth kinks or jumps (the two
-one-sided differences differ by more than ``kink_ratio`` = ½ of the larger,
-plus ``kink_floor`` = 1e-4:
-a plane in perspective changes its slope by under 10 % a pixel here, a jump
-or a face edge by much more).  The band is both pixels of every such pair,
-grown by ``band_px``.  Colour and coverage may differ only inside the band,
-in at most ``max_band_fraction`` of the frame; depth is compared only outside.
-
-This rule is declared, never silent: ``check`` names it once per scene, and
-``results.json`` records it beside each frame's tolerance.
+OSMesa (the goldens) samples each pixel once, at its centre; EGL renders with 4× MSAA.
+:func:`compare_across` takes a render, its golden and the tolerance, and gives a
+:class:`~harness.judge.compare.Comparison` with the strict metrics and the verdict of a
+declared :class:`CrossRasterizerRule`: colour and coverage may differ only in a band along
+the golden's edges (:func:`edge_band`), depth away from it only by one sub-pixel sample
+offset per frame (:func:`fit_offset`).  Why: ``docs/internals.md``, "The cross-rasterizer rule".
 """
 
 from __future__ import annotations
@@ -115,8 +66,9 @@ DEFAULT_RULE = CrossRasterizerRule()
 def edge_band(
     golden: RenderedImage, color_threshold: int, rule: CrossRasterizerRule = DEFAULT_RULE
 ) -> NDArray[np.bool_]:
-    """``(H, W) bool``: pixels within ``rule.band_px`` of an edge of ``golden`` (module
-    docstring)."""
+    """``(H, W) bool``: pixels within ``rule.band_px`` of an edge of ``golden``: where
+    coverage changes, a colour channel changes by more than ``color_threshold``, or depth
+    kinks or jumps (``rule.kink_ratio``, ``rule.kink_floor``)."""
     color = golden.color.astype(np.int16)
     depth = golden.depth.astype(np.float64)
     covered = depth > 0

@@ -1,31 +1,10 @@
 """Why a frame failed: which inputs changed since its golden, which object moved, and the
 turn and shift that separate the render's pose from the golden's.
 
-Computed only for a frame that failed (the passing path costs nothing), and
-said in the same words everywhere: :meth:`Explanation.text` is the CLI line's
-clause, and ``results.json`` carries it beside the typed fields.
-
-**Inputs.**  The manifest records each frame's ``inputs()``; they are compared
-with the scene's current ones leaf by leaf.  A leaf is named by its dotted
-path: dictionary keys, and list items by index (``.0``, ``.1``, …) except in a
-list of exactly three numbers, a 3-vector, whose items are ``.x``, ``.y``,
-``.z`` (``pivot.z``, ``axis_angle.axis.x``).  Numbers compare by value
-(``10`` equals ``10.0``) and print in their shortest exact form; a leaf on one
-side only shows ``absent`` on the other.
-
-**What moved.**  See :func:`moved_objects`.
-
-**The pose.**  Where both the render and the golden show enough of the cube
-for their rotations to be read back (two faces or more,
-:func:`~harness.judge.pose.read_pose`), the difference of their poses
-(q_actual · q_golden⁻¹, by the project's quaternion module) is stated: its
-angle, its axis where the angle is large enough to have one
-(:data:`~harness.judge.pose.AXIS_MIN_DEG`), and the centre's move where both
-centres are known (:class:`PoseChange`).  When the render shows the pose of
-another frame's golden of the same scene (the poses its recorded inputs
-describe, within the audit's tolerance), it says which: an off-by-one in a
-sequence.  When the inputs are unchanged and the poses differ, the code is
-to blame, not the renderer: a renderer does not move the cube.
+:func:`explain_failure` takes a failing frame's render, its golden, the recorded and
+current inputs, and gives an :class:`Explanation`, computed only for a frame that failed.
+:meth:`Explanation.text` is the CLI line's clause; ``results.json`` carries it beside the
+typed fields.  How inputs are named and poses compared: ``docs/internals.md``, "Why a frame failed".
 """
 
 from __future__ import annotations

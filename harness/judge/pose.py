@@ -1,18 +1,12 @@
 """The pose of the cube, read back from a rendered frame's colour and depth.
 
-:func:`read_pose` tells the cube's faces by their colour, fits a plane to
-each seen face's depth, turns the model's face normals onto the fitted ones
-(Kabsch) and takes the centre from the planes' offsets and, where only two
-faces are seen, from their extent along the shared edge.  What a frame
-cannot tell is stated in the result, never guessed.  :func:`pose_difference`
-gives the turn and the shift that separate two poses, and :func:`agreement`
-how far a frame's read pose is from a pose known exactly, in what the frame
-determines (the audit's pose check, :mod:`harness.judge.audit`).
-
-Conventions: world coordinates of :mod:`harness.render.stage`; a rotation
-takes the cube's model axes to the world, as the cube's ``4×4`` transform
-does, as a :class:`~harness.geometry.quaternion.Quaternion` with w ≥ 0;
-faces are named by their model normal, ``"+x"`` … ``"-z"``.
+:func:`read_pose` gives a :class:`ReadPose`: the faces seen, and the rotation and centre
+where the frame determines them (what it cannot tell is stated, never guessed);
+:func:`pose_difference` the turn and shift between two poses; :func:`agreement` how far a
+read pose is from a known one (the audit's pose check, :mod:`harness.judge.audit`).
+Conventions: world coordinates of :mod:`harness.render.stage`; a rotation, a
+:class:`~harness.geometry.quaternion.Quaternion` with w ≥ 0, takes the cube's model axes
+to the world as its 4×4 transform does; faces are named by model normal, ``"+x"`` … ``"-z"``.
 """
 
 from __future__ import annotations

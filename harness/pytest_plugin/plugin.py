@@ -1,46 +1,10 @@
 """pytest plugin: every frame of every scene is a test, judged as ``harness check`` judges it.
 
-Registered through the ``pytest11`` entry point; importing :mod:`harness`
-never imports this module, so the library does not depend on pytest.
-
-Write a test that asks for ``harness_frame``; it is parametrised over every
-``scene/frame``, and ``harness_frame.assert_ok()`` fails with the status,
-metrics and evidence paths of the frame and of every check that involves it::
-
-    def test_golden(harness_frame):
-        harness_frame.assert_ok()
-
-Options, each also an ini key without the dashes (``harness_scenes`` …):
-``--harness-scenes DIR``, ``--harness-golden DIR``, ``--harness-backend
-osmesa|egl``, ``--harness-out DIR`` (evidence, ``results.json`` and the
-report; default a pytest temporary folder), ``--harness-update``
-(regenerate the goldens of the selected frames; a scene is written only if
-every selected frame rendered and every check involved held, and its other
-frames keep their goldens), ``--harness-timeout SECONDS``.
-
-A failure reads as ``harness check`` prints it (:mod:`harness.results.text`):
-a headline, then indented details, evidence paths and the hints.  Every
-hint is a command that works when pasted: the program is ``harness`` only
-where that is the console script of the interpreter running pytest, else
-that interpreter's ``-m harness``; ``accept with:`` reads the session's
-``results.json``, in ``--harness-out`` or the temporary folder used instead.
-A ``harness`` section of the terminal summary names that folder's
-``results.json`` and report, and, for an update, the goldens it added,
-changed and removed (as ``harness update`` lists them).
-
-A frame is rendered once, with the frames its checks tie it to (its work
-unit, :mod:`harness.run.units`); under pytest-xdist ``-n N`` schedules by
-unit (a whole scene with ``--harness-update``), so no frame is rendered
-twice, while a test's id stays ``scene/frame``
-(:mod:`harness.pytest_plugin.unit_scheduling`).  Each xdist worker writes
-its own folder, and the controller merges them into ``--harness-out`` (or
-its own temporary folder) at the end of the session
-(:mod:`harness.run.merge`), an update's as a check's; what a test prints
-names the merged files.
-
-JUnit XML (``--junitxml``): each frame's metrics and status are properties
-of its test case; its evidence paths are printed as ``[[ATTACHMENT|path]]``
-lines, which reach ``<system-out>`` with ``-o junit_logging=system-out``.
+Registered through the ``pytest11`` entry point; importing :mod:`harness` never imports
+it.  In: the ``--harness-*`` options (each also an ini key) and a test that asks for
+``harness_frame``, parametrised over every ``scene/frame``; out: each frame's verdict,
+``harness_frame.assert_ok()`` failing as ``harness check`` prints the frame and its
+checks (:mod:`harness.results.text`), and ``results.json`` and the report.
 """
 
 from __future__ import annotations

@@ -1,18 +1,10 @@
 """pytest-xdist's scheduling of the plugin's tests by work unit (``-n N``).
 
-A frame's test is ``test_golden[scene/frame]`` wherever it runs; its group
-is the frame's work unit (:mod:`harness.run.units`), or its scene when
-updating.  The ids a person sees carry no group: each worker, as it
-collects, writes every harness test's group to a file the controller named
-(:func:`write_groups`; the workers collect the same tests, so they write the
-same map), and :class:`UnitScheduling` reads it when it schedules, after
-every worker has collected.  xdist's own ``loadgroup`` reads a group only
-from an ``@`` it appends to the id from ``xdist_group`` marks; with pytest 9
-that append no longer takes (xdist 3.8 sets an attribute pytest stopped
-reading), so every test would be its own group and a unit's frames could
-land on two workers.  Other tests are grouped as ``loadgroup`` groups them.
-
-Imported only under xdist (``write_groups`` by a worker, which has it too).
+In: the ``{test id: group}`` map each worker writes as it collects (:func:`write_groups`),
+a frame's group being its work unit (:mod:`harness.run.units`), or its scene when
+updating; out: :class:`UnitScheduling`, xdist's ``loadgroup`` with those groups, read once
+every worker has collected, so that ids stay ``test_golden[scene/frame]``.  Imported
+only under xdist (``write_groups`` by a worker, which has it too).
 """
 
 from __future__ import annotations

@@ -1,12 +1,8 @@
 """Keep the memory a rendering process frees, so that its next frame need not fault it in.
 
-glibc's malloc hands freed memory back to the kernel once more than its
-(adaptive) trim threshold lies free, and ``check`` drops a frame's images
-together: at large sizes, every frame's memory went back, and the next frame
-faulted it in again page by page.  :func:`keep_freed_memory` fixes malloc's
-thresholds high instead, in the processes the harness owns (the ``harness``
-command and its workers; never the pytest plugin's, which is the user's), unless
-the environment sets them.
+:func:`keep_freed_memory` fixes glibc malloc's thresholds high in the processes the
+harness owns (the ``harness`` command and its workers; never the pytest plugin's, which
+is the user's), unless the environment sets them.
 """
 
 from __future__ import annotations

@@ -1,11 +1,9 @@
 """Where pixels came from: the renderer, GL strings, library versions and the CPU.
 
-A run records all of it (``results.json``, the report).  Goldens record only
-what their pixels depend on, :data:`RENDERER_FIELDS`: the backend and the GL
-renderer string (which names llvmpipe's LLVM version and vector width).
-Nothing about the machine is in a golden, so the same pixels give the same
-files on every machine; ``check`` names the renderer fields that differ when
-a frame fails against goldens another renderer made.
+A run records all of it (``results.json``, the report); goldens only what their pixels
+depend on, :data:`RENDERER_FIELDS` (the backend and the GL renderer string), so the same
+pixels give the same files on every machine.  ``check`` names the renderer fields that
+differ when a frame fails against goldens another renderer made.
 """
 
 from __future__ import annotations

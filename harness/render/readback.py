@@ -1,14 +1,10 @@
 """Colour and depth read back from pyrender's context: pyrender's bytes, in fewer passes.
 
-:func:`linear_depth` turns window depths into pyrender's distances within the
-smallest box that holds every drawn pixel, with pyrender's float32 operations
-in pyrender's order, so that the result is pyrender's bit for bit.
-:func:`read_back_directly` makes one pyrender ``OffscreenRenderer`` read back
-this way, on both of pyrender's paths: the default framebuffer (OSMesa) and its
-own framebuffers (EGL), each method restated from pyrender 0.1.45 (pinned
-exactly in ``pyproject.toml``; ``tests/render/test_readback.py`` compares them
-with pyrender's).  :func:`reading_into` reads a render straight into a caller's
-arrays (the render process's shared memory).
+:func:`read_back_directly` makes one pyrender ``OffscreenRenderer`` read back this way,
+on OSMesa's default framebuffer and EGL's framebuffers alike; :func:`reading_into` reads
+a render straight into a caller's arrays (the render process's shared memory), and
+:func:`linear_depth` gives pyrender's distances bit for bit.  Each method is restated
+from pyrender 0.1.45 (pinned exactly; ``tests/render/test_readback.py`` compares them).
 """
 
 from __future__ import annotations

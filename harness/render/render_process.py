@@ -1,24 +1,10 @@
 """Rendering in a child process, a few renders ahead of the judging.
 
-``check -j 1`` renders through :class:`RenderProcess`: a child process holds
-the OpenGL context and its :func:`~harness.render.renderer.shared_renderer`
-while this process loads the scenes and judges.  Handed a scene's renders
-(:meth:`RenderProcess.render_each`), the child renders ahead into a ring of
-shared-memory slots while this process judges, so that rendering and judging
-run on two cores.  The pixels are the child's renderer's, byte for byte.
-
-The child is a :mod:`multiprocessing` process, *spawned* (a ``fork()``\\ ed
-child of a process with an llvmpipe context hangs), so it imports this
-process's main module as multiprocessing does (a script that starts one keeps
-its work under ``if __name__ == "__main__"``).  It answers the requests of a
-:class:`~multiprocessing.connection.Connection` in the order they came,
-ignores SIGINT in a process group of its own (a terminal's Ctrl-C is this
-process's), and ends when the connection closes: when this process ends,
-however it ends.  When the child dies, or this process stops waiting for it
-(a ``--timeout``, Ctrl-C), the child is killed: the renders it owed raise
-:class:`~harness.errors.RenderFailed`, and the next render starts a fresh
-child.  The ``harness`` command kills and reaps its render processes as it
-ends (:func:`end_render_processes`), so that their time counts as its own.
+In: a scene's renders (:meth:`RenderProcess.render_each`); out: their images, the
+child's renderer's pixels byte for byte, rendered ahead into shared memory while this
+process judges.  ``check -j 1`` renders through it.  The child is *spawned*, never
+forked, so a script that starts one keeps its work under ``if __name__ == "__main__"``.
+What holds when the child dies, on Ctrl-C and at a timeout: ``docs/internals.md``.
 """
 
 from __future__ import annotations

@@ -1,23 +1,10 @@
 """Headless rendering through pyrender, and frames rendered from every representation.
 
-:class:`Renderer` is what the runner needs of a renderer: an image of the
-stage for a cube transform, and the provenance of those pixels.  The runner
-is handed one, so its logic runs without OpenGL against a fake in tests,
-and each parallel worker hands it its own.
-
-:class:`PyrenderRenderer` is the real one: OSMesa or EGL through pyrender,
-with one off-screen context per image size, whose pixels are read back by
-:mod:`harness.render.readback` (pyrender's bytes, with fewer passes over them).
-:func:`shared_renderer` gives the process's renderer for a backend; only the
-edges (the CLI, the pytest plugin, a worker process) call it.  A renderer is never deleted while the
-process runs: EGL's ``delete()`` terminates the display that every EGL
-renderer in the process shares.  Work spread over processes must *spawn*
-them: a fork()ed child of a process that has made an llvmpipe context hangs.
-
-:func:`render_frames` hands a renderer that :class:`RendersAhead` a scene's
-renders as one stream, so that it can render the next while the caller
-judges the last: :class:`harness.render.render_process.RenderProcess` does, from a
-child process, into which :meth:`PyrenderRenderer.render_into` reads back.
+In: a scene and a :class:`Renderer` (what the runner needs: an image of the stage for a
+cube transform, and the provenance of those pixels); out: :func:`render_frames`, each
+frame's images from every representation.  :class:`PyrenderRenderer` is the real one
+(OSMesa or EGL, one off-screen context per image size); :func:`shared_renderer` gives
+the process's, and only the edges (the CLI, the pytest plugin, a worker) call it.
 """
 
 from __future__ import annotations

@@ -1,14 +1,10 @@
 """The fixed set every scene is rendered on.
 
-* A unit cube centred on the origin with six distinct, flat-shaded face
-  colours, so that no symmetry of the cube can hide a wrong rotation:
-  +x red, −x cyan, +y green, −y magenta, +z blue, −z yellow.
-* A small white sphere marking the pivot.
-* A perspective camera looking at the origin from an oblique direction, so
-  no face is ever seen edge-on or square-on for long, a directional light
-  from over the camera's shoulder, ambient light, and a black background.
-
-Only the cube's pose and the marker's position change between frames.
+* A unit cube centred on the origin, flat-shaded, +x red, −x cyan, +y green, −y magenta,
+  +z blue, −z yellow, so that no symmetry of the cube can hide a wrong rotation.
+* A small white sphere at the pivot; between frames, only it and the cube's pose change.
+* A perspective camera aimed obliquely at the origin (no face edge-on or square-on for
+  long), a directional light over its shoulder, ambient light and a black background.
 """
 
 from __future__ import annotations

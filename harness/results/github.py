@@ -1,18 +1,10 @@
 """GitHub Actions output, written by the CLI itself when it runs in a workflow.
 
-Both are views of a run's results document (``results.json``, as
-:func:`harness.results.model.run_to_json` writes it and ``harness merge`` merges
-it), so that ``check`` and ``merge`` say the same things the same way:
-
-* ``GITHUB_STEP_SUMMARY`` set: a Markdown summary is appended to that file:
-  the counts, and a table of the failures with their metrics and the command
-  that accepts each (``harness accept --from OUT scene/frame``).  A merged
-  run's heading says how many shards it was merged from.
-* ``GITHUB_ACTIONS=true`` and ``annotate``: an ``::error file=…,line=…::``
-  workflow command per failure, pointing at the scene script's ``SCENE =``
-  line, so the failure shows on the pull request's diff.  ``merge`` writes
-  none: each shard's ``check`` annotated its own failures, and GitHub would
-  show every one twice.
+In: a run's results document (``results.json``, as ``check`` writes it and ``harness
+merge`` merges it), so that both say the same things the same way; out: a Markdown step
+summary appended to ``$GITHUB_STEP_SUMMARY`` and, under ``GITHUB_ACTIONS=true`` when
+asked, an ``::error file=…,line=…::`` annotation per failure at its script's ``SCENE =``
+line (what each holds, and why ``merge`` annotates nothing: ``docs/architecture.md``).
 """
 
 from __future__ import annotations

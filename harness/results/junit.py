@@ -1,11 +1,10 @@
 """JUnit XML of a run (``--junit PATH``), as the pytest plugin's reads in CI.
 
-One ``testcase`` per frame (``classname`` the scene) and per check; a failing
-or missing frame or check is a ``failure``, an error an ``error``.  Metrics
-are ``property`` elements (the convention of pytest's ``record_property``),
-and evidence paths are ``[[ATTACHMENT|path]]`` lines in ``system-out``, which
-Jenkins and GitLab show as attachments.  A script that did not load is one
-errored case named after it.
+One ``testcase`` per frame (``classname`` the scene) and per check, and one errored case
+named after each script that did not load; a failing or missing frame or check is a
+``failure``, an error an ``error``.  Metrics are ``property`` elements (the convention of
+pytest's ``record_property``); evidence paths are ``[[ATTACHMENT|path]]`` lines in
+``system-out``, which Jenkins and GitLab show as attachments.
 """
 
 from __future__ import annotations

@@ -1,13 +1,10 @@
 """Typed results of a run, and the machine-readable results file built from them.
 
-Every record is a frozen dataclass with typed fields (images are
-:class:`~harness.scene.scene.ImageRef`, expectations :class:`~harness.scene.scene.Expect`,
-update outcomes :class:`~harness.store.golden.UpdateOutcome`); nothing is a message
-string to be parsed back.  They become strings only when serialised:
-:func:`run_to_json` turns a whole run into the JSON document ``check`` writes
-(``results.json``, a public interface: ``tests/data/results.json`` is its
-golden), and :func:`summary_lines` gives the run's summary, once, for the
-CLI, the pytest plugin and the report.  Paths are as given on the command line.
+In: what a run found, as frozen dataclasses with typed fields (nothing is a message
+string to be parsed back); out: :func:`run_to_json`, the document ``check`` writes
+(``results.json``, a public interface: ``tests/data/results.json`` is its golden), and
+:func:`summary_lines`, the run's summary, once, for the CLI, the pytest plugin and the
+report.  Paths are as given on the command line.
 """
 
 from __future__ import annotations

@@ -1,13 +1,9 @@
 """Every message the harness prints is one line.
 
-Messages carry text the harness does not control: exception messages that
-span lines (OpenImageIO's, libpng's), file names with newlines in them, a
-script's strings with terminal escapes.  :func:`one_line` is applied where a
-message is printed (the CLI and the pytest plugin): runs of line breaks
-become `` | ``, other control characters are escaped as ``\\xNN`` (so a
-name with an escape sequence can neither hide text nor repaint a terminal),
-and the text is stripped.  The records in ``results.json`` keep the text as
-it was: JSON escapes it already.
+:func:`one_line` is applied where a message is printed (the CLI and the pytest plugin),
+to text the harness does not control (exception messages of several lines, file names
+with newlines, a script's strings with terminal escapes): line breaks become `` | ``,
+other control characters ``\\xNN``.  The records in ``results.json`` keep the text.
 """
 
 from __future__ import annotations

@@ -1,22 +1,10 @@
 """The one reader of ``results.json``, and the shape it enforces.
 
-``check``, ``update``, ``accept`` and ``merge`` write a results file
-(:func:`harness.results.model.run_to_json`); ``report``, ``merge``, ``accept
---from`` and the pytest plugin read one back, often from another job's
-artifact, another machine or an earlier harness.
-:func:`read_results_document` reads it as
-:func:`harness.files.json_files.read_json` does (a size cap, only a regular file,
-UTF-8, JSON), and checks it against ``harness/schemas/results.schema.json``
-(:mod:`harness.schemas`) before any of it is used.  A file that fails is a
-:class:`ResultsInvalid`: one line naming the file and the place in it, as
-``scenes[2].frames[0].status: missing``.
-
-Only what the readers cannot do without is required; every other key
-declared is checked where present, so the file of an earlier harness of
-the same schema, which lacks some of them, still reads.  Keys not declared
-are ignored (a later harness may add some).  The shape is of each value
-alone; what the values must say of each other (a frame in the plan, no unit
-in two shards) is the reader's to check.
+In: a results file, often another job's, another machine's or an earlier harness's; out:
+:func:`read_results_document`, its document, read as
+:func:`harness.files.json_files.read_json` reads and checked against
+``harness/schemas/results.schema.json`` (:mod:`harness.schemas`) before any of it is
+used, or a :class:`ResultsInvalid`: one line naming the file and the place in it.
 """
 
 from __future__ import annotations

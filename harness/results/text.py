@@ -1,26 +1,10 @@
 """What ``check``, ``update`` and ``merge`` print: problems as a headline with indented details.
 
-A failing frame or check reads as::
-
-    FAIL    spin/outside_135
-            536 pixels differ (> 0); depth differs by 5.77e-01 (> 0.0001)
-            differing=536px (0.818%) max_color=245 depth=5.77e-01 rms=11.868 …
-            golden       golden/spin/outside_135.png
-            actual       harness-out/spin/outside_135.actual.png
-            diff         harness-out/spin/outside_135.diff.png
-
-A check compares two representations, not a render with a golden, so its
-images are labelled by the images they are (``a:quaternion``, ``a:matrix``),
-then ``diff``.
-
-The lines are made from a result's record, as ``results.json`` holds it
-(:func:`record_problem_lines`): ``check`` prints them from its typed results
-(:func:`report_lines`), ``merge`` from the merged document
-(:func:`document_report_lines`), in the same words.  Measured checks judge
-nothing: they are one table, printed with ``--verbose`` (otherwise a line says
-how many there are).  The one-line form of a result (``FrameResult.line()``)
-stays for the pytest plugin's failure messages.  Scene names are printed
-through :func:`~harness.errors.printable` (a broken script's is its file name).
+In: a run's typed results (:func:`report_lines`) or a merged results document
+(:func:`document_report_lines`); out: the lines, made in both cases from a result's
+record as ``results.json`` holds it (:func:`record_problem_lines`), so that both say
+the same in the same words.  A check's images are labelled by the images they are
+(``a:quaternion``, ``a:matrix``), then ``diff``.
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
 """What a run was given to do: work units, shards and the record of both in ``results.json``.
 
-A work unit is the frames of one scene that must render together (a check
-joins them; :mod:`harness.run.units` finds them).  A shard (``--shard K/N``)
-is a deterministic, balanced part of a run's units: every machine plans the
-same units from the same scripts, so every machine can compute every shard.
-Units are assigned greedily, largest first, each to the shard with the fewest
-renders so far (ties: the lower shard number); "largest" is by render count,
-ties broken by the unit's key (``scene/first-frame``).  The assignment depends
-only on the units' keys and render counts, so no shard has more than the
-largest unit's renders above the lightest one.  A shard runs its units in the
-scenes' declared order.  These records need nothing from the results above
-them, which record them (:class:`WorkRecord`).
+In: a run's work units (:mod:`harness.run.units` finds them) and ``--shard K/N``; out:
+:class:`WorkUnit`, :class:`Shard` with its deterministic, balanced part of the units
+(:func:`assign`), and :class:`WorkRecord`, what ``results.json`` records of a run's work.
+These records need nothing from the results above them, which record them.
 """
 
 from __future__ import annotations

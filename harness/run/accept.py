@@ -1,28 +1,10 @@
 """``accept``: promote the renders a ``check`` left in its out folder to goldens.
 
-So that an intended change seen in CI is accepted from CI's own renders,
-without rendering again elsewhere.  The rules, in the order they are applied:
-
-* The out folder's ``results.json`` says which frames failed or were missing
-  and, for each, the SHA-256 of its kept render: of the pixels and of the
-  ``.actual.png``/``.actual.depth.exr`` files under ``<DIR>/<scene>/``.  Every
-  file is verified against both before anything is written.
-* ``--from`` may name the folder or a zip of its contents (a CI artifact),
-  unpacked only if every member is safe (:mod:`harness.files.zip_folder`).
-* A frame is refused when a check involving it failed or errored in that run
-  (the rule of ``update SCENE/FRAME``).
-* A frame is audited as ``update`` audits it (:mod:`harness.judge.audit`), its
-  scene's script loaded for the pose and the exemptions, the perturbations
-  rendered; it is refused as ``update`` refuses it, and its manifest entry
-  carries its audit record.  A frame whose inputs are not the script's now is
-  refused: the script changed since that run.
-* A scene is refused when the run's provenance differs from the one in its
-  golden manifest, unless ``force`` is given.
-* All or nothing: when anything selected is refused, nothing is written.
-* Frames that passed, or errored, have nothing to promote: an error is noted, and
-  so is a pass of a frame named on its own.
-* Goldens are written through :class:`~harness.store.golden.SceneUpdate`, keeping
-  every other frame's golden, exactly as ``update`` writes them.
+In: the out folder ``--from`` names (or a CI artifact's zip of it), a selection and the
+golden store; out: each selected failing or missing frame's kept render written as its
+golden through :class:`~harness.store.golden.SceneUpdate`, or the refusals.  Every kept
+file is verified and every frame audited first, and nothing is written if anything
+selected is refused (the rules, in order: ``docs/architecture.md``).
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """``check`` and ``update`` of a suite as work units: in this process (``-j 1``) or in workers.
 
-The suite's scenes are split into units (:mod:`harness.run.units`), a shard
-keeps its part of them (:class:`~harness.results.work.Shard`), and the units
-run as tasks: with ``-j 1`` one task per scene in this process, through the
-same code the workers run; with ``-j N`` one task per unit in spawned workers
-(:mod:`harness.run.parallel`).  Results come back in any order and are put back
-in the scenes' declared order, so ``results.json`` does not depend on ``-j``.
-
-``update`` keeps one writer: workers return the primary images, and this
-process stages them as they arrive and commits each scene through
-:class:`~harness.store.golden.SceneUpdate` once all its units are back, only if
-every frame rendered and every check held.
+In: a loaded suite, the selected scene names and :class:`RunOptions`; out: the run's
+:class:`~harness.results.model.RunResult`, its scenes in declared order for every ``-j``.
+The scenes are split into units (:mod:`harness.run.units`), a shard keeps its part
+(:class:`~harness.results.work.Shard`), the units run as tasks, here or in workers
+(:mod:`harness.run.parallel`), and ``update``'s goldens are staged and committed here.
 """
 
 from __future__ import annotations

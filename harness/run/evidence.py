@@ -1,24 +1,10 @@
 """The output folder where ``check`` leaves evidence: actual, golden and diff images.
 
-A failing or missing frame keeps its render whole (colour PNG and depth EXR,
-with their hashes) so that ``harness accept --from`` can promote it; a check
-keeps the colour of both images and their diff.
-
-Every ``--out`` is claimed and emptied by :mod:`harness.files.out_folder`.
-
-The render a frame keeps is written as a golden is (:mod:`harness.files.image_files`),
-so its file hash in ``results.json`` does not depend on how evidence is
-encoded.  Every other picture is written at zlib's fastest level
-(:func:`harness.results.report.files.write_rgb`): they are written on every
-run and never committed, so speed is worth more than their size.  A run writes each
-image once: the same image kept again (one frame's image in several checks)
-is a hard link to the first file (a copy where links cannot be made).
-
-Those pictures are encoded and written on the byte thread
-(:mod:`harness.render.background`), beside the next renders: the paths an
-:class:`Evidence` names are final at once, and the files are complete after
-:meth:`EvidenceFolder.finish`, which the runner calls at the end of each
-scene.
+In: the run's ``--out`` folder, claimed (:mod:`harness.files.out_folder`), and the images
+of the frames and checks it is given; out: the files, and the
+:class:`~harness.results.model.Evidence` that names them in ``results.json``.  A frame's
+render is kept whole, so that ``harness accept --from`` can promote it; the other
+pictures are written on the byte thread, complete after :meth:`EvidenceFolder.finish`.
 """
 
 from __future__ import annotations

@@ -1,12 +1,8 @@
 """How the harness was invoked, so that every printed hint works when pasted.
 
-A hint ("create it with: …", "regenerate with: …", "accept with: …") is a
-whole command line: the program as the person ran it (``harness``, or
-``python -m harness``) and the ``--scenes``, ``--golden`` and ``--backend``
-that were used.  An option is repeated when its value is not what the pasted
-command would get without it in the same shell (``scenes``, ``golden``, and
-``$HARNESS_BACKEND`` or ``osmesa``); words are quoted for a POSIX shell.
-The CLI builds the :class:`Invocation` once, at its edge, and hands it down.
+In: the program as the person ran it and the ``--scenes``, ``--golden`` and ``--backend``
+a command was given; out: an :class:`Invocation`, which the CLI builds once, at its edge,
+and hands down, and which writes each hint ("accept with: …") as a whole command line.
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """``harness merge``: the out folders of a sharded ``check`` become one run (and, for the
 pytest plugin, the folders of an update its xdist workers split by scene).
 
-Each shard's ``results.json`` records its work (:class:`~harness.results.work.WorkRecord`):
-the whole plan, the units it rendered, the scripts it reported as failing to
-load, a digest of the golden manifests and its output folder.  Merging
-refuses (:class:`MergeError`, exit 2) when the shards planned different
-work, were checked against different goldens, overlap, or leave units out.
-Otherwise it writes the ``results.json`` that one unsharded ``check
---out OUT`` would have written, with every frame exactly once in declared
-order, plus ``shards``: each shard's folder, spec, exit code and provenance.
-The evidence is copied in (paths rewritten to the merged folder) and the
-HTML report built.
+In: the shards' folders, each ``results.json`` with its work record
+(:class:`~harness.results.work.WorkRecord`); out: the ``results.json`` one unsharded
+``check`` would have written, plus ``shards``, with the evidence copied in and the report
+built, or a :class:`MergeError` (exit 2) when the shards do not make up one run.
 """
 
 from __future__ import annotations

@@ -1,20 +1,10 @@
 """Tasks run by worker processes (``-j N``), surviving a worker that dies.
 
-Workers are run by :class:`concurrent.futures.ProcessPoolExecutor` and
-forked from multiprocessing's fork server, which has imported pyrender and
-the worker's code for the backend of the first pool but made no OpenGL
-context (a fork()ed child of a process with an llvmpipe context hangs), so
-no worker pays those imports again.  A pool for another backend spawns its
-workers instead.  Each worker keeps one renderer for all its tasks.
-Outcomes are handed to ``on_done`` as they arrive, in completion order;
-callers put them back in declared order.
-
-When a worker dies (a segfault, or the watchdog of a unit hung in native
-code), the pool is broken and every unfinished task with it.  The tasks that
-had started are then run again one at a time, each in a fresh one-worker
-pool: the one that kills its worker again becomes an error naming that; the
-tasks that had not started go on in a fresh pool of full size.  The rest of
-the run finishes.
+In: the tasks (:class:`~harness.run.workers.UnitTask`) and a worker count; out: each
+task's :class:`~harness.run.workers.UnitOutcome`, handed to ``on_done`` in completion
+order (callers put them back in declared order).  A task that kills its worker again
+when retried alone gets ``on_failure``'s outcome, and the rest of the run goes on.
+Workers are forked from multiprocessing's fork server, which makes no OpenGL context.
 """
 
 from __future__ import annotations

@@ -1,17 +1,10 @@
 """The main job: render every frame of a scene, judge it, and check what must agree.
 
-``check`` compares each frame's primary image with its golden (the goldens
-and the rule :func:`~harness.store.variants.choose` picks) and evaluates the
-scene's checks (:class:`~harness.run.checkbook.CheckBook`); ``update`` renders
-the same way, audits every frame (:mod:`harness.judge.audit`) and, only if every
-frame rendered and passed the audit and every check held, swaps in the new
-goldens.  Both walk the scene one frame at a time.  The
-renderer is handed in (:class:`~harness.render.renderer.Renderer`): the runner never
-starts OpenGL itself.  ``update`` holds the golden folder's lock
-(:mod:`harness.store.lock`) and first finishes what killed updates left
-(:func:`harness.store.journal.recover`); ``check`` judges each scene holding its
-folder as it was when the scene began (:meth:`GoldenStore.reading`), so an
-update running beside it is seen wholly or not at all.
+In: the loaded scenes, the golden store and a :class:`~harness.render.renderer.Renderer`
+(handed in: the runner never starts OpenGL itself); out: a
+:class:`~harness.results.model.SceneResult` per scene.  ``check`` judges each frame
+against its golden and evaluates the checks; ``update`` also audits every frame, and
+swaps in the goldens only if every frame rendered and passed and every check held.
 """
 
 from __future__ import annotations

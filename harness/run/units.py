@@ -1,18 +1,10 @@
 """Work units: a scene's frames split into groups that no check crosses.
 
-A check compares two images; when they belong to different frames, both
-frames must be rendered by the same process for the check to be evaluated.
-So the frames of a scene are grouped by the checks that connect them
-(union-find over the checks) and every group is a :class:`WorkUnit`: the
-smallest piece of work that can be rendered and judged on its own.  A scene
-whose checks stay within frames has one unit per frame.
-
-A unit runs as a sub-scene (:func:`sub_scene`: the same name, tolerance and
-size, only its frames and their checks) through the ordinary runner, and
-:func:`reassemble` turns the units' results back into exactly the
-:class:`~harness.results.model.SceneResult` of the whole scene: frames in declared
-order, checks in the order the whole scene evaluates them (when their later
-frame renders), notes once each.
+In: a scene; out: its units (:class:`~harness.results.work.WorkUnit`), each the smallest
+piece of work that can be rendered and judged on its own (a check between two frames
+keeps them in one unit), :func:`sub_scene` to run a unit through the ordinary runner,
+and :func:`reassemble`, which turns the units' results back into exactly the
+:class:`~harness.results.model.SceneResult` of the whole scene.
 """
 
 from __future__ import annotations

@@ -1,18 +1,10 @@
 """What one worker does with one task: render a sub-scene and judge it, or render it for update.
 
-A task names the scene's script and the frames to render; the worker loads
-the script itself (once, then keeps the scene) and renders through
-:func:`harness.render.renderer.shared_renderer`, built on its first task and kept.
-``check`` writes its evidence straight into the run's output folder (the
-parent emptied it before any worker started); ``update`` stages nothing:
-it returns each frame's primary image, and the parent stages and commits
-the scene through :class:`~harness.store.golden.SceneUpdate`, so goldens have one
-writer and a scene is swapped in whole or not at all.
-
-The same function runs in the parent for ``-j 1``; there ``check``'s tasks
-(``render_apart``) render through the parent's render process
-(:mod:`harness.render.render_process`), and a task whose render process died is
-that task's error, as a unit whose worker died is with ``-j N``.
+In: a :class:`UnitTask` (the scene's script and the frames to render); out: its
+:class:`UnitOutcome`.  The worker loads the script itself and renders through
+:func:`harness.render.renderer.shared_renderer`, built on its first task and kept;
+``check`` writes evidence straight into the run's out folder, ``update`` returns each
+frame's primary image for the parent to commit.  With ``-j 1`` it runs in the parent.
 """
 
 from __future__ import annotations

@@ -1,27 +1,11 @@
 """The golden store: ``golden/<scene>/<frame>.png`` (+ ``.depth.exr``) and a manifest per scene.
 
-* :meth:`GoldenStore.paths` is the one place that decides where a golden
-  lives; it refuses names that could leave ``golden/``.
-* ``manifest.json`` records, per frame, the SHA-256 of the pixels (colour and
-  depth) and of the two files, the frame's inputs, and for the scene the
-  tolerance and the provenance of the renderer that made them.
-* The fast path: when a render's pixel hashes and the golden files' hashes
-  both match the manifest, the frame passes without decoding anything.
-* The manifest is committed data, so it is read only through the schema of
-  :mod:`harness.store.manifest`, and golden files only if they are regular
-  files under a size cap (:mod:`harness.files.bounded_files`).
-* Goldens change only through :class:`SceneUpdate`: the scene's new folder
-  is built complete beside the old one, and swapped in whole only when the
-  whole scene rendered and agreed (:mod:`harness.store.journal` holds the design).
-* Goldens depend only on the present, never on the machine: an update
-  leaves the files that an update into an empty folder would write.  A PNG
-  holds its pixels alone, and the manifest records the renderer that made
-  them (:data:`~harness.render.provenance.RENDERER_FIELDS`), not the CPU
-  that ran it.  A frame's files and entry are kept byte for byte when its
-  pixels, its inputs and that renderer are what they already record; every
-  other frame is written anew, and frames named by the old manifest that the
-  scene no longer declares are removed.  Files in a scene folder that no
-  valid manifest names are the user's: kept, and reported.
+:class:`GoldenStore` takes a golden folder and gives each frame's golden, its manifest
+entry and the hash fast path (:meth:`GoldenStore.paths` is the one place that decides
+where a golden lives).  :class:`SceneUpdate` is the only way goldens change: it takes a
+scene's rendered frames and commits the scene's new folder whole
+(:mod:`harness.store.journal`).  What a manifest records, and what an update keeps or
+removes: ``docs/internals.md``, "The golden store".
 """
 
 from __future__ import annotations

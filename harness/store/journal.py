@@ -1,38 +1,12 @@
 """Putting a scene's new folder in place of the old in one step, and finishing what a killed
 update began.
 
-The design.  A scene's goldens are the folder ``golden/<scene>/``: its frame
-files and its ``manifest.json``.  An update never edits that folder.  It
-builds the complete new folder beside it, under a name unique to the update
-(``golden/.harness-staged-<scene>-<pid>-<random>``): frames whose files stay
-the same are hard links to the current files, the rest are written anew, and
-every file and the folder are ``fsync``'ed.  The commit (:func:`swap_in`) is
-then two renames in the golden root, the old folder to
-``.harness-old-<scene>-<pid>-<random>`` and the staged folder to ``<scene>``,
-after which the old folder is removed.
-
-The old folder's name is the journal: it appears only once the staged folder
-is complete.  So :func:`recover`, which every writer runs first, puts the
-staged folder in place wherever the scene is missing and the old folder of
-the same update remains (a kill fell between the two renames), and removes
-every other ``.harness-staged-`` or ``.harness-old-`` name.  After any kill
-and the next writer's recovery, a scene is wholly old or wholly new; until
-then a kill between the renames leaves it missing (never torn), and an
-exception there (Ctrl-C) puts the new folder in at once.  Two plain renames,
-not Linux's ``RENAME_EXCHANGE``: one path, on every POSIX file system.
-
-Readers (``check``) hold a shared ``flock`` on the scene folder they judge
-(:func:`reading`), and open it holding a shared ``flock`` on the golden root.
-:func:`swap_in` holds the exclusive lock on the old folder until it is
-removed, and the exclusive lock on the root across the two renames.  So a
-check never finds the scene missing between them, one that began on the old
-folder finishes on it, and one that opened it just before the swap notices
-the name moved and opens the new one.
-
-Writers are one at a time (:mod:`harness.store.lock`), so :func:`recover` may
-treat every staged or old name it finds as a dead update's.  ``on_step`` is
-called between the steps of a commit with the step's name; it does nothing,
-except in the fault-injection tests, which kill or raise there.
+An update builds a scene's complete new folder beside ``golden/<scene>/``
+(:func:`staging_folder`); :func:`swap_in` puts it in place with two renames,
+:func:`recover`, which every writer runs first, finishes or removes what a killed update
+left, and :func:`reading` holds a scene's folder for a ``check`` while it judges it.  The
+design, and why a scene is always wholly old or wholly new: ``docs/internals.md``,
+"How a scene folder is swapped".
 """
 
 from __future__ import annotations

@@ -1,13 +1,10 @@
 """One writer at a time in a golden folder: ``golden/.harness-lock``.
 
-The lock is a ``flock`` on that file (:class:`filelock.FileLock`), so the
-kernel releases it when its holder exits or is killed: no lock outlives its
-holder, and there is no stale lock to break.  The holder writes its pid, host,
-command and start time into the file, so a second writer that has waited
-``wait_s`` refuses in one line naming it.  The holder removes the file just
-before it lets go (a waiter that had opened it sees it unlinked and opens
-anew), so a golden folder no one writes holds no lock file; the file of a
-killed holder stays, harmless, until the next writer takes it over.
+The lock is a ``flock`` on that file (:class:`filelock.FileLock`), which the kernel
+releases when its holder exits or is killed, so no lock outlives its holder.  The holder
+writes its pid, host, command and start time into the file, so a second writer that has
+waited ``wait_s`` refuses in one line naming it.  How the file comes and goes:
+``docs/internals.md``, "How a scene folder is swapped".
 """
 
 from __future__ import annotations

@@ -1,13 +1,11 @@
 """The one parser of ``manifest.json``, and the shape it enforces.
 
-A manifest is committed data: anything may be in the file.  :func:`parse_manifest`
-reads it as :func:`harness.files.json_files.read_json` does (a size cap, only a
-regular file, UTF-8, JSON, every failure a one-line reason), and checks it
-against ``harness/schemas/manifest.schema.json`` (:mod:`harness.schemas`)
-before any of it is used.  Each violation is a :class:`ManifestInvalid`
-naming the key at fault; the caller makes it that scene's error, which
-``harness update`` repairs by writing a new manifest.
-Keys the schema does not declare are ignored (a newer harness may add some).
+:func:`parse_manifest` reads a manifest as :func:`harness.files.json_files.read_json` does
+(a size cap, only a regular file, UTF-8, JSON) and checks it against
+``harness/schemas/manifest.schema.json`` (:mod:`harness.schemas`) before any of it is used.
+Each violation is a :class:`ManifestInvalid` naming the key at fault; the caller makes it
+that scene's error, which ``harness update`` repairs by writing a new manifest.  Keys the
+schema does not declare are ignored (a newer harness may add some).
 """
 
 from __future__ import annotations

@@ -1,21 +1,11 @@
 """Goldens that no frame claims: what a ``check`` of the whole suite reports and counts.
 
-Three kinds, each with the command that removes it:
-
-* a **frame** in a scene's folder (its ``.png`` or ``.depth.exr``) or in its
-  manifest that the scene no longer declares: ``harness update SCENE`` removes
-  the frames its manifest names; a file no manifest names is the user's, and
-  is removed by hand;
-* a **scene** folder under ``golden/`` that no script claims: the full
-  ``harness update`` removes it;
-* a **variant** folder (``golden/@BACKEND/SCENE``) whose scene no script
-  claims: removed by hand (``rm -r``), since an update of the variant would
-  also write the backend's variant of every other scene.
-
-A script that fails to load still claims the scene it is named for
-(:attr:`~harness.scene.loader.LoadFailure.name`): its goldens are not orphans.
-A partial run says only what it covered (:class:`Claims`), so it never judges
-what it did not look at.
+:func:`find_orphans` takes a golden store and what a run covered (:class:`Claims`) and gives
+each :class:`Orphan` (a frame its scene no longer declares, a scene folder no script
+claims, a variant folder of no scene) with the command that removes it.  A script that
+fails to load still claims its scene (:attr:`~harness.scene.loader.LoadFailure.name`), and
+a partial run judges only what it covered.  Which command removes which:
+``docs/internals.md``, "Orphans".
 """
 
 from __future__ import annotations

@@ -1,17 +1,10 @@
 """Which goldens judge a render, and by which rule: per-backend variants and the cross rule.
 
-The shared goldens (``golden/<scene>/``) record the backend that made them.
-A scene may also keep a *variant* for another backend, made on purpose with
-``harness update --backend egl --variant`` and stored in the same tree under
-``golden/@egl/<scene>/`` (``@`` cannot begin a scene name, so a variant never
-passes for a scene).  ``check`` on backend B judges a scene
-
-* against its B variant, if it has one, by the strict rule (the tolerance);
-* else against the shared goldens: by the strict rule if B made them, by the
-  declared :mod:`cross-rasterizer rule <harness.judge.cross_backend>` if not.
-
-Variants are opt-in only: an old accepted alternate can hide a later
-regression, as VTK's and CDAT's maintainers warn.
+``check`` on backend B judges a scene against its B variant (``golden/@B/<scene>/``, made
+only on purpose by ``harness update --backend B --variant``) by the strict rule, if it
+has one; else against the shared goldens (``golden/<scene>/``), by the strict rule if B
+made them and by the declared :mod:`cross-rasterizer rule <harness.judge.cross_backend>`
+if not.  Why variants are opt-in: ``docs/internals.md``, "The cross-rasterizer rule".
 """
 
 from __future__ import annotations

@@ -1,12 +1,10 @@
 """The report's view model: every result of every results file as one card.
 
-A card holds only what the templates show, already formatted: nothing in a
-template recomputes a verdict.  Cards come in the order a person needs them
-(:data:`ORDER`): failures, flaky frames, errors, missing goldens, measured checks, then
-passes; within a status, in the order the run produced them.  Only frames
-and checks that did not pass carry images; a pass is a name and a status.
-Each scene with a failure told as a rotation gets a plot of its frames' pose
-errors (:mod:`harness.results.report.pose_plot`), whose points link to the cards.
+In: the results files; out: a :class:`Report` whose cards (:class:`Card`) hold only
+what the templates show, already formatted, in the order a person needs them
+(:data:`ORDER`; within a status, the run's order).  Only frames and checks that did
+not pass carry images.  Each scene with a failure told as a rotation gets a plot of its
+frames' pose errors (:mod:`harness.results.report.pose_plot`), linking to the cards.
 """
 
 from __future__ import annotations

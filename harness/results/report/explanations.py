@@ -1,11 +1,10 @@
 """Why a failing frame differs, as ``check`` recorded it, shaped for the report.
 
-``check`` writes each failing frame's ``explanation``: one line of text (the
-same words as the console line), the inputs that changed between the
-manifest and the scene, the renderer's provenance differences, which
-objects the differing pixels belong to, and the turn and shift between the
-golden's pose and the render's (``pose``, where both images showed theirs).
-The report shows them; it decides nothing.
+``check`` writes each failing frame's ``explanation``: one line of text (the console
+line's words), the inputs that changed between the manifest and the scene, the renderer's
+provenance differences, which objects the differing pixels belong to, and the turn and
+shift between the golden's pose and the render's (``pose``, where both images showed
+theirs).  The report shows them; it decides nothing.
 """
 
 from __future__ import annotations

@@ -1,11 +1,10 @@
 """What a report computes from a failing frame's evidence files: clusters and depth colours.
 
-Nothing here decides a verdict; it only explains one.  A pixel *differs* by
-the rule of :mod:`harness.judge.compare`: some colour channel is off by more than
-``color_threshold`` levels, or geometry covers it in one image and not in
-the other.  Coverage needs both depth images; without them only colour is
-used.  Boxes are ``(top, left, bottom, right)`` in pixels, bottom and right
-exclusive, largest cluster first.
+Nothing here decides a verdict; it only explains one.  A pixel *differs* by the rule of
+:mod:`harness.judge.compare`: some colour channel is off by more than ``color_threshold``
+levels, or geometry covers it in one image and not in the other (coverage needs both
+depth images; without them only colour is used).  Boxes are ``(top, left, bottom,
+right)`` in pixels, bottom and right exclusive, largest cluster first.
 """
 
 from __future__ import annotations

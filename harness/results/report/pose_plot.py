@@ -1,18 +1,10 @@
 """The report's plot of each scene's recovered pose errors, frame by frame, as SVG.
 
-For every scene with a frame whose failure was told as a rotation
-(``explanation.pose`` in ``results.json``), two small panels share one
-axis of its frames in the order the run lists them (declared order): the
-angle of the turn between the golden's pose and the render's, above, and
-the length of the centre's move, below (with the bound two-face views
-leave, as a bar).  Frames that pass are plotted at zero, so a systematic
-bug shows its shape: an error that grows with the angle, a constant one, a
-periodic one.  A failing frame without a recovered pose (too little of the
-cube in view, a missing golden, an error) is a cross on the zero line.
-Every point links to its frame's card.
-
-Only coordinates and words are made here; the template draws them
-(``plots.html.j2``), with nothing fetched and no plotting library.
+In: each scene's frames in the run's order, with ``explanation.pose`` where a failure was
+told as a rotation; out: a :class:`ScenePlot` of two panels sharing one axis of frames,
+the turn's angle above and the centre's move below, every point linking to its frame's
+card.  Only coordinates and words are made here; the template (``plots.html.j2``) draws
+them, with nothing fetched and no plotting library.
 """
 
 from __future__ import annotations

@@ -1,12 +1,10 @@
 """The results files a report is built from, and where their evidence files are now.
 
-A report reads only ``results.json`` documents (schema 1, see
-:func:`harness.results.model.run_to_json`, of the shape
-:mod:`harness.results.reader` declares) and the files they name.  Paths in a
-document are as ``check`` was given them, relative to wherever it ran; the
-report looks for each file first in the results file's own folder (so a
-downloaded CI artifact works wherever it is unpacked), then at the recorded
-path.
+In: a ``results.json`` (schema 1, see :func:`harness.results.model.run_to_json`, of the
+shape :mod:`harness.results.reader` declares) or its folder; out: a :class:`ResultsFile`.
+A report reads only those documents and the files they name, whose paths are as
+``check`` was given them: each is looked for first in the results file's own folder (so
+a downloaded CI artifact works wherever it is unpacked), then at the recorded path.
 """
 
 from __future__ import annotations
