@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import textwrap
 from pathlib import Path
@@ -15,6 +16,14 @@ if TYPE_CHECKING:  # imported where used: a pytest run that needs neither does n
 
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: What the harness reads from the environment that a CI runner (GitHub Actions sets the
+#: first two) or a developer's shell may set.  The tests run as if none of it were set, in
+#: this process, its xdist workers and every child they start; a test that needs one sets
+#: it itself.
+OUTSIDE_SETTINGS = ("GITHUB_ACTIONS", "GITHUB_STEP_SUMMARY", "HARNESS_BACKEND", "PYOPENGL_PLATFORM")
+for _name in OUTSIDE_SETTINGS:
+    os.environ.pop(_name, None)
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
