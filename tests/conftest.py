@@ -20,8 +20,8 @@ ROOT = Path(__file__).resolve().parent.parent
 #: What the harness reads from the environment that a CI runner (GitHub Actions sets the
 #: first two) or a developer's shell may set.  The tests run as if none of it were set, in
 #: this process, its xdist workers and every child they start; a test that needs one sets
-#: it itself.
-OUTSIDE_SETTINGS = ("GITHUB_ACTIONS", "GITHUB_STEP_SUMMARY", "HARNESS_BACKEND", "PYOPENGL_PLATFORM")
+#: it itself.  (``PYOPENGL_PLATFORM`` is the harness's own: it sets it for its backend.)
+OUTSIDE_SETTINGS = ("GITHUB_ACTIONS", "GITHUB_STEP_SUMMARY", "HARNESS_BACKEND")
 for _name in OUTSIDE_SETTINGS:
     os.environ.pop(_name, None)
 
