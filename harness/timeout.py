@@ -2,11 +2,11 @@
 
 :func:`deadline` raises :class:`WorkTimedOut` in the main thread when the time
 is up (``SIGALRM``), which stops a scene script stuck in Python or a render
-loop.  A worker process also arms :mod:`faulthandler`'s watchdog a little
-later: it ends the process even when it hangs inside native code (a GL
-driver), and the pool reports that unit as timed out.  ``check -j 1``
-renders in a child process (:mod:`harness.render.render_process`): the signal
-stops this process's wait for a render, and the child is killed.
+loop.  The commands render in a child process
+(:mod:`harness.render.render_process`): the signal stops the wait for a render, and
+the child is killed.  A ``-j N`` worker also arms :mod:`faulthandler`'s watchdog a
+little later: it ends the worker even when it hangs inside native code, and the pool
+reports that unit as timed out.
 """
 
 from __future__ import annotations

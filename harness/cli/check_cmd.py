@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         hints=replace(invocation(args), out=args.out),
         verify=args.verify,
         allow_orphans=args.allow_orphans,
-        render_apart=process is not None,
+        render_apart=True,
     )
     with progress_for(suite, args.scenes_selected, args.quiet) as progress:
         result = run_suite(

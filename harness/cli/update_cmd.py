@@ -41,7 +41,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.render.renderer import shared_renderer
+    from harness.render.backend import select_backend
+    from harness.render.render_process import render_process
+
+    if args.jobs == 1:  # the render process starts first: it imports pyrender while this one works
+        select_backend(args.backend)
+        render_process(args.backend)
     from harness.results.model import summary_lines
     from harness.run.dispatch import RunOptions, run_suite
     from harness.run.runner import run_update
@@ -59,9 +64,9 @@ def run(args: argparse.Namespace) -> int:
     store = GoldenStore(args.golden)
     if args.variant:
         store = variant_store(store, args.backend)
-    if args.jobs == 1:  # in this process, through the runner
+    if args.jobs == 1:  # judged in this process, through the runner
         result = run_update(
-            suite, selection.scenes, store, shared_renderer(args.backend), selection=selection
+            suite, selection.scenes, store, render_process(args.backend), selection=selection
         )
     else:
         options = RunOptions(
@@ -73,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
             timeout=args.timeout,
             hints=invocation(args),
             selection=selection,
+            render_apart=True,
         )
         store.root.mkdir(parents=True, exist_ok=True)
         with golden_lock(store.root, command=command_line()):

@@ -22,7 +22,7 @@ from harness.geometry.rotations import AxisAngle, Euler
 from harness.geometry.types import FloatArray
 from harness.judge.compare import rejections
 from harness.render.image import RenderedImage
-from harness.render.renderer import CUBE, Renderer
+from harness.render.renderer import CUBE, Renderer, RenderRequest, render_all
 from harness.scene.frames import Frame, Interpolated
 from harness.scene.scene import Scene
 
@@ -201,14 +201,21 @@ def audit_frame(
     reading the pose back from ``image`` (a few milliseconds at 256²).
     """
     mask = renderer.segment(transform, frame.pivot, scene.size) == CUBE
+    perturbed_transforms = perturbations(transform, frame.pivot)
+    seen = [
+        RenderRequest(perturbed, frame.pivot, scene.size)
+        for perturbed in perturbed_transforms.values()
+        if not isinstance(perturbed, str)
+    ]
+    moved_images = render_all(renderer, seen)  # in a render process, rendered ahead
     sensitivity = []
-    for name, perturbed in perturbations(transform, frame.pivot).items():
+    for name, perturbed in perturbed_transforms.items():
         if isinstance(perturbed, str):
             sensitivity.append(
                 Sensitivity(perturbation=name, caught=False, by_construction=perturbed)
             )
             continue
-        moved = renderer.render(perturbed, frame.pivot, scene.size)
+        moved = next(moved_images)
         reasons = rejections(moved, image, scene.tolerance)
         sensitivity.append(Sensitivity(perturbation=name, caught=bool(reasons), reasons=reasons))
     margin, near_edges = _margin(mask)

@@ -9,9 +9,9 @@ What holds when the child dies, on Ctrl-C and at a timeout: ``docs/internals.md`
 
 from __future__ import annotations
 
-import atexit
 import contextlib
 import multiprocessing
+import multiprocessing.util
 import os
 import signal
 import sys
@@ -332,7 +332,9 @@ def render_process(backend: str) -> RenderProcess:
     process = _PROCESSES.get(backend)
     if process is None:
         process = _PROCESSES[backend] = RenderProcess(backend)
-        atexit.register(process.close)
+        # Closed as the process exits, a -j N worker too (multiprocessing's children skip
+        # atexit): its child killed and its shared memory removed.
+        multiprocessing.util.Finalize(None, process.close, exitpriority=10)
     process._started()
     return process
 

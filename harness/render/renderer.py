@@ -230,10 +230,7 @@ def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
         if not isinstance(transforms, str)
         for transform in transforms.values()
     )
-    if isinstance(renderer, RendersAhead):
-        images = renderer.render_each(requests)
-    else:  # one at a time, each when it is taken
-        images = (renderer.render(r.transform, r.pivot, r.size) for r in requests)
+    images = render_all(renderer, requests)
     for frame, transforms in for_frames:
         if isinstance(transforms, str):
             yield RenderedFrame(frame=frame, images={}, error=transforms)
@@ -244,6 +241,14 @@ def render_frames(scene: Scene, renderer: Renderer) -> Iterator[RenderedFrame]:
             if name == frame.representations[0]:  # judged by its hashes: hashed meanwhile
                 rendered[name].hash_in_background()
         yield RenderedFrame(frame=frame, images=rendered, transforms=transforms)
+
+
+def render_all(renderer: Renderer, requests: Iterable[RenderRequest]) -> Iterator[RenderedImage]:
+    """The image of each request, in order: a renderer that :class:`RendersAhead` is handed
+    them as one lazy stream, any other renders each when it is taken."""
+    if isinstance(renderer, RendersAhead):
+        return renderer.render_each(requests)
+    return (renderer.render(r.transform, r.pivot, r.size) for r in requests)
 
 
 def _transforms(scene: Scene, frame: Frame) -> tuple[Frame, dict[str, FloatArray] | str]:

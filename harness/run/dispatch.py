@@ -48,7 +48,7 @@ class RunOptions:
     hints: Invocation = AS_INSTALLED
     selection: Selection | None = None  # update SCENE/FRAME
     verify: bool = False  # check: decode every golden, even where the fast path would pass
-    render_apart: bool = False  # -j 1: render in the render process (harness.render.render_process)
+    render_apart: bool = False  # render in a render process (harness.render.render_process)
     allow_orphans: bool = False  # check: goldens no frame claims are noted, and fail nothing
 
 
@@ -265,7 +265,7 @@ def unit_task(
         verify=options.verify,
         named=None if named is None else tuple(f for f in frames if f in named),
         size=loaded.scene.size,
-        render_apart=options.render_apart and worker_count(options.jobs) == 1,
+        render_apart=options.render_apart,
     )
 
 

@@ -4,14 +4,13 @@ In: the tasks (:class:`~harness.run.workers.UnitTask`) and a worker count; out: 
 task's :class:`~harness.run.workers.UnitOutcome`, handed to ``on_done`` in completion
 order (callers put them back in declared order).  A task that kills its worker again
 when retried alone gets ``on_failure``'s outcome, and the rest of the run goes on.
-Workers are forked from multiprocessing's fork server, which makes no OpenGL context.
+Workers are forked from multiprocessing's fork server, which imports no OpenGL; each
+worker renders through a render process of its own, as ``-j 1`` does.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-import multiprocessing.forkserver
-import os
 import queue
 import time
 from collections import Counter
@@ -29,15 +28,14 @@ OnDone = Callable[[UnitTask, UnitOutcome], None]
 OnFailure = Callable[[UnitTask, str], UnitOutcome]
 
 _STARTED: Any = None  # in a worker: the queue it announces each task's start on
-_FORK_SERVER_BACKEND: str | None = None  # the backend the fork server imported OpenGL for
-#: What a worker imports, imported once by the fork server: no OpenGL context is made.
-PRELOADED = ["pyrender", "harness.run.workers"]
+#: What a worker imports, imported once by the fork server (it renders in a child).
+PRELOADED = ["harness.run.workers"]
 
 
 def run_in_workers(
     tasks: Sequence[UnitTask], jobs: int, on_done: OnDone, on_failure: OnFailure
 ) -> None:
-    """Run ``tasks`` in ``jobs`` spawned workers; a task whose worker dies gets ``on_failure``."""
+    """Run ``tasks`` in ``jobs`` workers; a task whose worker dies gets ``on_failure``."""
     remaining = list(tasks)
     strikes: Counter[str] = Counter()
     while remaining:
@@ -57,7 +55,7 @@ def _pass(
 ) -> tuple[list[UnitTask], list[UnitTask]]:
     """One pool over ``tasks``; if it breaks: (tasks that had started, tasks that had not)."""
     backend = tasks[0].backend
-    context = _context(backend)
+    context = _context()
     started = context.Queue()
     unfinished = {task.key: task for task in tasks}
     with ProcessPoolExecutor(
@@ -89,25 +87,10 @@ def _pass(
     return suspects, [t for t in unfinished.values() if t.key not in announced]
 
 
-def _context(backend: str) -> multiprocessing.context.BaseContext:
-    """The fork server's context, the server started for ``backend`` if it is not running;
-    a spawning context for any other backend (OpenGL is loaded once, for one platform)."""
-    global _FORK_SERVER_BACKEND
-    if _FORK_SERVER_BACKEND not in (None, backend):
-        return multiprocessing.get_context("spawn")
+def _context() -> multiprocessing.context.BaseContext:
+    """The fork server's context, the server preloading :data:`PRELOADED`."""
     context = multiprocessing.get_context("forkserver")
-    if _FORK_SERVER_BACKEND is None:
-        context.set_forkserver_preload(PRELOADED)
-        saved = os.environ.get("PYOPENGL_PLATFORM")
-        os.environ["PYOPENGL_PLATFORM"] = backend  # the server's environment, as it starts
-        try:
-            multiprocessing.forkserver.ensure_running()
-        finally:
-            if saved is None:
-                del os.environ["PYOPENGL_PLATFORM"]
-            else:
-                os.environ["PYOPENGL_PLATFORM"] = saved
-        _FORK_SERVER_BACKEND = backend
+    context.set_forkserver_preload(PRELOADED)
     return context
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from harness.errors import GoldenError, HarnessError, UpdateInterrupted
+from harness.errors import GoldenError, HarnessError, RenderFailed, UpdateInterrupted
 from harness.files.image_files import is_lfs_pointer
 from harness.geometry.types import FloatArray
 from harness.judge.audit import FrameAudit, audit_frame, warning_notes
@@ -326,6 +326,10 @@ def update_scene(
         except HarnessError as exc:
             staging.discard()
             return replace(outcome, error=f"goldens not written: {exc}")
+    except RenderFailed as exc:  # its render process died: this scene's error, the rest go on
+        staging.discard()
+        failed = SceneResult(scene=scene.name, script=str(script), error=str(exc))
+        return not_written(failed)
     except KeyboardInterrupt:
         landed = staging.landed()
         staging.discard()

@@ -1,10 +1,11 @@
 """What one worker does with one task: render a sub-scene and judge it, or render it for update.
 
 In: a :class:`UnitTask` (the scene's script and the frames to render); out: its
-:class:`UnitOutcome`.  The worker loads the script itself and renders through
-:func:`harness.render.renderer.shared_renderer`, built on its first task and kept;
-``check`` writes evidence straight into the run's out folder, ``update`` returns each
-frame's primary image for the parent to commit.  With ``-j 1`` it runs in the parent.
+:class:`UnitOutcome`.  The worker loads the script itself and, for the command, renders
+through a render process of its own (:mod:`harness.render.render_process`), started on
+its first task and kept; ``check`` writes evidence straight into the run's out folder,
+``update`` returns each frame's primary image for the parent to commit.  With ``-j 1``
+it runs in the parent, the same way; the pytest plugin renders in its own process.
 """
 
 from __future__ import annotations

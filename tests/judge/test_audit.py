@@ -272,10 +272,14 @@ def test_a_convention_error_both_math_paths_share_is_refused(
 ) -> None:
     """The error is made in the stage, which every representation goes through: they all
     agree, every check holds, and only the pose read back from the pixels tells."""
+    from harness.render import render_process
+    from harness.render.renderer import shared_renderer
     from harness.render.stage import Stage
 
     project.write_script("pair", PAIR)
     monkeypatch.setattr(Stage, "place", error(Stage.place))
+    # The stage is patched in this process: update renders here, not in a child.
+    monkeypatch.setattr(render_process, "render_process", shared_renderer)
     assert main(["update", *project.args()]) == 1
     lines = capsys.readouterr().out.splitlines()
     assert [line for line in lines if line.startswith("FAIL")] == [

@@ -168,18 +168,24 @@ def test_a_worker_that_dies_makes_only_its_unit_errors(
     assert [f["status"] for f in scenes["tiny"]["frames"]] == ["missing", "missing"]
 
 
+@pytest.mark.parametrize("jobs", ["1", "2"])
 def test_a_render_process_that_dies_makes_only_its_scene_errors(
-    project: Project, capsys: pytest.CaptureFixture[str]
+    project: Project, capsys: pytest.CaptureFixture[str], jobs: str
 ) -> None:
-    """``-j 1`` renders in a child process: its death is the scene's error, and the
-    next scene renders in a new one."""
+    """Every judging process (this one, or each worker) renders in a render process of its
+    own: its death is the scene's error, and the next scene renders in a new one."""
     project.write_script("killing", KILLING_THE_RENDERER)
     project.write_scene("tiny", [0, 30])
-    status, results, _ = check(project, "out")
+    status, results, _ = check(project, "out", "-j", jobs)
     assert status == 1
     scenes = {s["scene"]: s for s in results["scenes"]}
     assert "the osmesa render process was killed by SIGKILL" in scenes["killing"]["error"]
-    assert {f["status"] for f in scenes["killing"]["frames"]} == {"error"}
+    frames = {f["frame"]: f["status"] for f in scenes["killing"]["frames"]}
+    assert frames["boom"] == "error"
+    if jobs == "2":  # boom is a unit of its own: the other frames were judged
+        assert frames["before"] == frames["after"] == "missing"
+    else:
+        assert set(frames.values()) == {"error"}
     assert [f["status"] for f in scenes["tiny"]["frames"]] == ["missing", "missing"]
     assert "Traceback" not in capsys.readouterr().err
 
@@ -239,3 +245,14 @@ def test_update_of_one_frame_with_workers_is_that_of_one_process(
     changed = {k for k in serial if serial[k] != before.get(k)}
     assert {k for k in project.snapshot() if project.snapshot()[k] != before.get(k)} == changed
     assert changed == {"linked/f3.png", "linked/f3.depth.exr", "linked/manifest.json"}
+
+
+def test_update_renders_in_a_render_process_whose_death_writes_nothing_of_its_scene(
+    project: Project, capsys: pytest.CaptureFixture[str]
+) -> None:
+    project.write_script("killing", KILLING_THE_RENDERER)
+    project.write_scene("tiny", [0, 30])
+    assert main(["update", *project.args()]) == 1
+    assert "killing: the osmesa render process was killed by SIGKILL" in capsys.readouterr().out
+    assert not (project.golden / "killing").exists()
+    assert (project.golden / "tiny" / "manifest.json").is_file()
