@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _accept(args: argparse.Namespace, folder: Path) -> int:
-    from harness.render.renderer import shared_renderer
+    from harness.render.render_process import render_process
     from harness.results.model import summary_lines
     from harness.run import accept
     from harness.scene.loader import load_suite
@@ -75,7 +75,7 @@ def _accept(args: argparse.Namespace, folder: Path) -> int:
         selection,
         store,
         suite=load_suite(args.scenes),
-        renderer=lambda: shared_renderer(backend),
+        renderer=lambda: render_process(backend),
         force=args.force,
         force_hint=force_hint,
     )

@@ -58,10 +58,11 @@ def run(args: argparse.Namespace) -> int:
         audit_frame,
         scene_warnings,
     )
-    from harness.render.renderer import render_frames, shared_renderer
+    from harness.render.render_process import render_process
+    from harness.render.renderer import render_frames
 
+    renderer = render_process(args.backend)  # its child starts while the scenes load
     suite = load_selected(args.scenes, args.scenes_selected, args.backend)
-    renderer = shared_renderer(args.backend)
     refused = trusted = exempt = invisible = 0
     for failure in suite.failures:
         if not args.scenes_selected or failure.name in args.scenes_selected:

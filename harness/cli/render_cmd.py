@@ -38,13 +38,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from harness.files.image_files import write_png
     from harness.files.out_folder import claim_output_folder, reset_output_folder
-    from harness.render.renderer import render_frames, shared_renderer
+    from harness.render.render_process import render_process
+    from harness.render.renderer import render_frames
 
+    renderer = render_process(args.backend)  # its child starts while the scene loads
     loaded = find_scene(load_selected(args.scenes, [args.scene], args.backend), args.scene)
     claim_output_folder(args.out, golden_root=args.golden)
     reset_output_folder(args.out)
     errors = written = 0
-    for rendered in render_frames(loaded.scene, shared_renderer(args.backend)):
+    for rendered in render_frames(loaded.scene, renderer):
         if rendered.error:
             print(one_line(f"ERROR   {rendered.error}"))
             errors += 1
