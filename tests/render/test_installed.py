@@ -30,8 +30,9 @@ def test_3_1_5_or_later_is_fine(version: str) -> None:
 def test_the_cli_stops_with_one_line(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    # a fresh renderer (not the process's shared one, which exists already) checks first
-    monkeypatch.setattr("harness.render.renderer.shared_renderer", PyrenderRenderer)
+    # a fresh renderer in this process, where the version is patched (not a render
+    # process's child, nor the process's shared renderer, which exists already) checks first
+    monkeypatch.setattr("harness.render.render_process.render_process", PyrenderRenderer)
     monkeypatch.setattr("harness.render.installed.metadata.version", lambda name: "3.1.0")
     assert main(["render", "spin", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
