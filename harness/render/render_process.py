@@ -10,6 +10,7 @@ What holds when the child dies, on Ctrl-C and at a timeout: ``docs/internals.md`
 from __future__ import annotations
 
 import contextlib
+import errno
 import multiprocessing
 import multiprocessing.util
 import os
@@ -68,12 +69,29 @@ class _Ring:
         self.memory = SharedMemory(
             name, create=name is None, size=slots * width * height * _PIXEL_BYTES
         )
+        if name is None:
+            self._reserve()
         slots = self.memory.size // (width * height * _PIXEL_BYTES)
         pixels = slots * width * height
         self.color = np.ndarray((slots, height, width, 3), np.uint8, self.memory.buf)
         self.depth = np.ndarray((slots, height, width), np.float32, self.memory.buf, pixels * 3)
         self.free = list(range(slots))
         self.slots = slots
+
+    def _reserve(self) -> None:
+        """Allocate the slots' memory now, so that a full ``/dev/shm`` (a container's is
+        small, and every worker's render process makes rings) is an :class:`OSError`
+        here, not a SIGBUS when a slot is first written; other processes sizing their
+        rings see it taken."""
+        try:
+            # SharedMemory keeps its descriptor private; typeshed does not declare it.
+            os.posix_fallocate(self.memory._fd, 0, self.memory.size)  # type: ignore[attr-defined]
+        except OSError as exc:
+            if exc.errno not in (errno.ENOSPC, errno.ENOMEM):
+                return  # a file system that cannot reserve: written as the slots fill
+            self.memory.close()
+            self.memory.unlink()
+            raise
 
     def copy_out(self, slot: int) -> RenderedImage:
         """A slot's image, copied (top row first) and read-only."""
@@ -207,7 +225,10 @@ class RenderProcess:
                 child.rings.pop(other).close()
             slots = _slots_for(size, _room())
             if slots:
-                ring = child.rings[size] = _Ring(size, slots)
+                try:
+                    ring = child.rings[size] = _Ring(size, slots)
+                except OSError:  # taken meanwhile by another process: through the connection
+                    ring = None
         return ring
 
     def _ask(

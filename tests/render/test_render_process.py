@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import importlib
 import os
 import pickle
@@ -222,6 +223,37 @@ def test_without_room_for_a_ring_the_renders_come_one_at_a_time_through_the_conn
     child = process._child
     assert child is not None
     assert child.rings == {}
+
+
+def test_a_ring_s_memory_is_reserved_as_it_is_made() -> None:
+    """Its pages are allocated before a slot is written, so another process sizing its
+    ring by ``/dev/shm``'s free space (:func:`_room`) sees them taken."""
+    ring = _Ring((256, 256), 32)
+    try:
+        allocated = os.stat(f"/dev/shm/{ring.memory.name.lstrip('/')}").st_blocks * 512
+        assert allocated >= 32 * 256 * 256 * 7 > 0
+    finally:
+        ring.close()
+
+
+def test_a_ring_that_finds_the_room_taken_meanwhile_leaves_the_renders_to_the_connection(
+    process: RenderProcess, gl: PyrenderRenderer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every worker's render process makes rings: one made after another took the room
+    is refused as it is made (ENOSPC), not by a SIGBUS once written."""
+    names = set(os.listdir("/dev/shm"))
+
+    def full(fd: int, offset: int, length: int) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "posix_fallocate", full)
+    ahead = requests(4)
+    for image, request in zip(process.render_each(ahead), ahead, strict=True):
+        assert same(image, render(gl, request))
+    child = process._child
+    assert child is not None
+    assert child.rings == {}
+    assert set(os.listdir("/dev/shm")) <= names  # the refused ring's memory was removed
 
 
 def test_a_ring_of_another_size_gives_its_room_back_once_it_owes_nothing(
