@@ -241,9 +241,10 @@ def test_a_ring_that_finds_the_room_taken_meanwhile_leaves_the_renders_to_the_co
 ) -> None:
     """Every worker's render process makes rings: one made after another took the room
     is refused as it is made (ENOSPC), not by a SIGBUS once written."""
-    names = set(os.listdir("/dev/shm"))
+    refused: list[str] = []
 
     def full(fd: int, offset: int, length: int) -> None:
+        refused.append(os.readlink(f"/proc/self/fd/{fd}"))  # the ring's file in /dev/shm
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(os, "posix_fallocate", full)
@@ -253,7 +254,8 @@ def test_a_ring_that_finds_the_room_taken_meanwhile_leaves_the_renders_to_the_co
     child = process._child
     assert child is not None
     assert child.rings == {}
-    assert set(os.listdir("/dev/shm")) <= names  # the refused ring's memory was removed
+    assert refused  # a ring was made, and refused
+    assert not [path for path in refused if os.path.exists(path)]  # its memory was removed
 
 
 def test_a_ring_of_another_size_gives_its_room_back_once_it_owes_nothing(
