@@ -309,7 +309,7 @@ class RenderProcess:
             self._child = None
         _kill(child.process, wait=wait)
         if not wait:  # reaped by a later close, or here, once gone, by a later _end
-            self._unreaped = [p for p in self._unreaped if p.poll() is None]
+            self._unreaped = [p for p in self._unreaped if p.poll() is None and _exists(p)]
             self._unreaped.append(child.process)
         child.conn.close()
         for ring in child.rings.values():
@@ -333,6 +333,16 @@ def _spawn(backend: str) -> _Child:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
         theirs.close()
     return _Child(process=process, conn=ours)
+
+
+def _exists(process: _Process) -> bool:
+    """Whether ``process`` is still there to reap (a child reaped by another waiter, which
+    :meth:`~multiprocessing.Process.poll` cannot tell from a live one, is not)."""
+    try:
+        os.kill(process.pid or 0, 0)
+    except ProcessLookupError:
+        return False
+    return True
 
 
 def _kill(process: _Process, *, wait: bool = True) -> None:
