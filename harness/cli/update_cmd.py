@@ -44,9 +44,10 @@ def run(args: argparse.Namespace) -> int:
     from harness.render.backend import select_backend
     from harness.render.render_process import render_process
 
+    process = None
     if args.jobs == 1:  # the render process starts first: it imports pyrender while this one works
         select_backend(args.backend)
-        render_process(args.backend)
+        process = render_process(args.backend)
     from harness.results.model import summary_lines
     from harness.run.dispatch import RunOptions, run_suite
     from harness.run.runner import run_update
@@ -64,10 +65,8 @@ def run(args: argparse.Namespace) -> int:
     store = GoldenStore(args.golden)
     if args.variant:
         store = variant_store(store, args.backend)
-    if args.jobs == 1:  # judged in this process, through the runner
-        result = run_update(
-            suite, selection.scenes, store, render_process(args.backend), selection=selection
-        )
+    if process is not None:  # judged in this process, through the runner
+        result = run_update(suite, selection.scenes, store, process, selection=selection)
     else:
         options = RunOptions(
             command="update",

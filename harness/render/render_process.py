@@ -137,6 +137,7 @@ class _Child:
     process: _Process
     conn: Connection
     rings: dict[Size, _Ring] = field(default_factory=dict)
+    refused: set[Size] = field(default_factory=set)  # sizes whose ring found no room
     waiting: deque[_Asked] = field(default_factory=deque)
     answered: int = 0  # any at all shows the child started
 
@@ -220,15 +221,15 @@ class RenderProcess:
         """The child's ring for ``size``, made now if it has none (the rings of other
         sizes that owe nothing give their room back first); None where none fits."""
         ring = child.rings.get(size)
-        if ring is None:
+        if ring is None and size not in child.refused:
             for other in [k for k, r in child.rings.items() if len(r.free) == r.slots]:
                 child.rings.pop(other).close()
             slots = _slots_for(size, _room())
             if slots:
                 try:
                     ring = child.rings[size] = _Ring(size, slots)
-                except OSError:  # taken meanwhile by another process: through the connection
-                    ring = None
+                except OSError:  # taken meanwhile by another process: through the connection,
+                    child.refused.add(size)  # not tried again for each render of this child
         return ring
 
     def _ask(

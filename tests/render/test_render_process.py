@@ -254,7 +254,7 @@ def test_a_ring_that_finds_the_room_taken_meanwhile_leaves_the_renders_to_the_co
     child = process._child
     assert child is not None
     assert child.rings == {}
-    assert refused  # a ring was made, and refused
+    assert len(refused) == 1  # a ring was made and refused, and not tried again a render
     assert not [path for path in refused if os.path.exists(path)]  # its memory was removed
 
 

@@ -57,6 +57,14 @@ def judged(loaded: LoadedScene, store: GoldenStore, frame_name: str, pose: np.nd
     return judge_frame(scene, rendered, store, store.manifest(scene.name), None).status
 
 
+def fresh_python(code: str) -> subprocess.CompletedProcess[str]:
+    """``code`` run by a fresh interpreter on this checkout: what it imports is its own."""
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=False, cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )  # fmt: skip
+
+
 def all_frames(suite: Suite) -> list[tuple[str, str]]:
     return [(s.scene.name, f.name) for s in suite.scenes for f in s.scene.frames]
 
@@ -318,14 +326,7 @@ assert run_update(suite, [], store, FakeRenderer()).exit_code == 0
 assert run_check(suite, [], store, FakeRenderer(), None).exit_code == 0
 print(sorted(m for m in ("OpenGL", "pyrender", "trimesh") if m in sys.modules))
 """
-    done = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=False,
-        cwd=ROOT,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-    )
+    done = fresh_python(code)
     assert done.returncode == 0, done.stderr
     assert done.stdout == "[]\n"
 
@@ -489,12 +490,5 @@ status = main(["check", "--scenes", {str(project.scenes)!r}, "--golden", {str(pr
                "--out", {str(project.out)!r}])
 print(status, "harness.judge.pose" in sys.modules)
 """
-    done = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=False,
-        cwd=ROOT,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-    )
+    done = fresh_python(code)
     assert done.stdout.splitlines()[-1] == "0 False", done.stdout + done.stderr
